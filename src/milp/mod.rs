@@ -1,0 +1,10 @@
+//! Mixed-integer linear programs: a solver-neutral model, the STL encoding, our branch
+//! and bound over Clarabel relaxations, and MPS import/export.
+
+pub mod bnb;
+pub mod encode;
+pub mod model;
+pub mod mps;
+
+pub use bnb::{BnbSettings, BranchAndBound, MilpSolution, MilpSolver, SolveStatus};
+pub use model::{MilpError, MilpProblem, Row, VarKind, Variable};

@@ -1,0 +1,216 @@
+//! The solver-neutral sparse MILP model.
+//!
+//! minimise `c^T x + c0 (+ 1/2 x^T P x)` subject to `lower_r <= a_r^T x <= upper_r` for
+//! every row and `lower_j <= x_j <= upper_j`, with `x_j` integral for binary and integer
+//! variables. Infinite bounds are `f64::INFINITY` / `f64::NEG_INFINITY`.
+
+use serde::{Deserialize, Serialize};
+
+/// Errors of the MILP layer.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MilpError {
+    /// The model is malformed (bad index, NaN coefficient, lower > upper, ...).
+    #[error("invalid model: {0}")]
+    InvalidModel(String),
+    /// An encoding needs a finite bound that is missing.
+    #[error("missing bound: {0}")]
+    MissingBound(String),
+    /// MPS text could not be read.
+    #[error("MPS line {line}: {message}")]
+    Mps {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Anything the encoder cannot represent.
+    #[error("encoding: {0}")]
+    Encoding(String),
+}
+
+/// Variable type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VarKind {
+    /// Real-valued.
+    Continuous,
+    /// In {0, 1}.
+    Binary,
+    /// Integral.
+    Integer,
+}
+
+/// A decision variable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Variable {
+    /// Name (for debugging and export).
+    pub name: String,
+    /// Type.
+    pub kind: VarKind,
+    /// Lower bound.
+    pub lower: f64,
+    /// Upper bound.
+    pub upper: f64,
+}
+
+/// A linear row `lower <= sum coeffs <= upper`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Name.
+    pub name: String,
+    /// Sparse coefficients (variable index, value).
+    pub coeffs: Vec<(usize, f64)>,
+    /// Lower side (may be -inf).
+    pub lower: f64,
+    /// Upper side (may be +inf).
+    pub upper: f64,
+}
+
+/// A MILP (minimisation).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MilpProblem {
+    /// Problem name.
+    pub name: String,
+    /// Variables.
+    pub vars: Vec<Variable>,
+    /// Rows.
+    pub rows: Vec<Row>,
+    /// Linear objective (variable index, coefficient).
+    pub objective: Vec<(usize, f64)>,
+    /// Constant objective term.
+    pub objective_offset: f64,
+    /// Upper-triangular entries `(i, j, p_ij)`, `i <= j`, of a PSD `P` for `1/2 x^T P x`.
+    pub quadratic: Vec<(usize, usize, f64)>,
+}
+
+impl MilpProblem {
+    /// An empty problem.
+    pub fn new(name: impl Into<String>) -> Self {
+        MilpProblem { name: name.into(), ..Default::default() }
+    }
+
+    /// Add a variable; returns its index.
+    pub fn add_var(&mut self, name: impl Into<String>, kind: VarKind, lower: f64, upper: f64) -> usize {
+        let (lower, upper) = match kind {
+            VarKind::Binary => (lower.max(0.0), upper.min(1.0)),
+            _ => (lower, upper),
+        };
+        self.vars.push(Variable { name: name.into(), kind, lower, upper });
+        self.vars.len() - 1
+    }
+
+    /// Add a continuous variable.
+    pub fn add_continuous(&mut self, name: impl Into<String>, lower: f64, upper: f64) -> usize {
+        self.add_var(name, VarKind::Continuous, lower, upper)
+    }
+
+    /// Add a binary variable.
+    pub fn add_binary(&mut self, name: impl Into<String>) -> usize {
+        self.add_var(name, VarKind::Binary, 0.0, 1.0)
+    }
+
+    /// Add a row `lower <= a x <= upper`; returns its index.
+    pub fn add_row(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, lower: f64, upper: f64) -> usize {
+        self.rows.push(Row { name: name.into(), coeffs, lower, upper });
+        self.rows.len() - 1
+    }
+
+    /// `a x <= rhs`.
+    pub fn add_le(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+        self.add_row(name, coeffs, f64::NEG_INFINITY, rhs)
+    }
+
+    /// `a x >= rhs`.
+    pub fn add_ge(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+        self.add_row(name, coeffs, rhs, f64::INFINITY)
+    }
+
+    /// `a x == rhs`.
+    pub fn add_eq(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+        self.add_row(name, coeffs, rhs, rhs)
+    }
+
+    /// Number of integral (binary or integer) variables.
+    pub fn n_integer(&self) -> usize {
+        self.vars.iter().filter(|v| v.kind != VarKind::Continuous).count()
+    }
+
+    /// Objective value `c^T x + c0 + 1/2 x^T P x` at `x`.
+    pub fn objective_value(&self, x: &[f64]) -> f64 {
+        let lin: f64 = self.objective.iter().map(|&(j, c)| c * x[j]).sum();
+        let quad: f64 = self
+            .quadratic
+            .iter()
+            .map(|&(i, j, p)| if i == j { 0.5 * p * x[i] * x[i] } else { p * x[i] * x[j] })
+            .sum();
+        lin + self.objective_offset + quad
+    }
+
+    /// Largest violation of any bound, row or integrality at `x` (0 when feasible).
+    pub fn max_violation(&self, x: &[f64]) -> f64 {
+        let mut worst: f64 = 0.0;
+        for (v, &xj) in self.vars.iter().zip(x) {
+            worst = worst.max(v.lower - xj).max(xj - v.upper);
+            if v.kind != VarKind::Continuous {
+                worst = worst.max((xj - xj.round()).abs());
+            }
+        }
+        for r in &self.rows {
+            let ax: f64 = r.coeffs.iter().map(|&(j, c)| c * x[j]).sum();
+            worst = worst.max(r.lower - ax).max(ax - r.upper);
+        }
+        worst
+    }
+
+    /// Check indices, finiteness and bound order.
+    ///
+    /// # Errors
+    /// [`MilpError::InvalidModel`] naming the first offending variable or row.
+    pub fn validate(&self) -> Result<(), MilpError> {
+        let n = self.vars.len();
+        for v in &self.vars {
+            if v.lower.is_nan() || v.upper.is_nan() || v.lower > v.upper {
+                return Err(MilpError::InvalidModel(format!(
+                    "variable '{}' has bounds [{}, {}]",
+                    v.name, v.lower, v.upper
+                )));
+            }
+        }
+        for r in &self.rows {
+            if r.lower.is_nan() || r.upper.is_nan() || r.lower > r.upper {
+                return Err(MilpError::InvalidModel(format!(
+                    "row '{}' has sides [{}, {}]",
+                    r.name, r.lower, r.upper
+                )));
+            }
+            for &(j, c) in &r.coeffs {
+                if j >= n || !c.is_finite() {
+                    return Err(MilpError::InvalidModel(format!(
+                        "row '{}' has coefficient {} on variable index {}",
+                        r.name, c, j
+                    )));
+                }
+            }
+        }
+        for &(j, c) in &self.objective {
+            if j >= n || !c.is_finite() {
+                return Err(MilpError::InvalidModel(format!(
+                    "objective has coefficient {} on variable index {}",
+                    c, j
+                )));
+            }
+        }
+        for &(i, j, p) in &self.quadratic {
+            if i > j || j >= n || !p.is_finite() {
+                return Err(MilpError::InvalidModel(format!(
+                    "quadratic entry ({}, {}, {}) is not upper-triangular or out of range",
+                    i, j, p
+                )));
+            }
+        }
+        if !self.objective_offset.is_finite() {
+            return Err(MilpError::InvalidModel("objective offset is not finite".into()));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,1 @@
+//! Free MPS read/write (SKELETON).

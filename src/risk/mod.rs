@@ -1,0 +1,10 @@
+//! Risk: measures (Section II), STL risk semantics (Definition 1), push-down to atomic
+//! predicates (Theorem 1), and risk-tightened predicates (Definition 2, Lemma 1).
+
+pub mod measures;
+pub mod pushdown;
+pub mod semantics;
+pub mod tighten;
+
+pub use measures::{RiskError, RiskMeasure};
+pub use tighten::{tighten, MarginEntry, Tightened, TighteningMethod, TighteningSettings};
