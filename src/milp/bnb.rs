@@ -35,7 +35,13 @@ pub struct BnbSettings {
 
 impl Default for BnbSettings {
     fn default() -> Self {
-        BnbSettings { node_limit: 100_000, time_limit: 60.0, abs_gap: 1e-6, rel_gap: 1e-4, int_tol: 1e-6 }
+        BnbSettings {
+            node_limit: 100_000,
+            time_limit: 60.0,
+            abs_gap: 1e-6,
+            rel_gap: 1e-4,
+            int_tol: 1e-6,
+        }
     }
 }
 
@@ -62,7 +68,11 @@ pub trait MilpSolver {
     ///
     /// # Errors
     /// [`MilpError::InvalidModel`] for malformed models; solve outcomes are statuses.
-    fn solve(&self, problem: &MilpProblem, start: Option<&[f64]>) -> Result<MilpSolution, MilpError>;
+    fn solve(
+        &self,
+        problem: &MilpProblem,
+        start: Option<&[f64]>,
+    ) -> Result<MilpSolution, MilpError>;
 }
 
 /// Our branch and bound.
@@ -80,7 +90,11 @@ impl BranchAndBound {
 }
 
 impl MilpSolver for BranchAndBound {
-    fn solve(&self, _problem: &MilpProblem, _start: Option<&[f64]>) -> Result<MilpSolution, MilpError> {
+    fn solve(
+        &self,
+        _problem: &MilpProblem,
+        _start: Option<&[f64]>,
+    ) -> Result<MilpSolution, MilpError> {
         todo!("branch and bound")
     }
 }

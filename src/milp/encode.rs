@@ -100,6 +100,10 @@ pub struct StlMilp {
 /// # Errors
 /// [`MilpError::MissingBound`] when big-M needs a bound that is not given, or
 /// [`MilpError::Encoding`].
-pub fn encode(_p: &HorizonProblem<'_>, _cost: &StlCost, _settings: &EncodeSettings) -> Result<StlMilp, MilpError> {
+pub fn encode(
+    _p: &HorizonProblem<'_>,
+    _cost: &StlCost,
+    _settings: &EncodeSettings,
+) -> Result<StlMilp, MilpError> {
     todo!("encode")
 }

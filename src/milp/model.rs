@@ -86,16 +86,30 @@ pub struct MilpProblem {
 impl MilpProblem {
     /// An empty problem.
     pub fn new(name: impl Into<String>) -> Self {
-        MilpProblem { name: name.into(), ..Default::default() }
+        MilpProblem {
+            name: name.into(),
+            ..Default::default()
+        }
     }
 
     /// Add a variable; returns its index.
-    pub fn add_var(&mut self, name: impl Into<String>, kind: VarKind, lower: f64, upper: f64) -> usize {
+    pub fn add_var(
+        &mut self,
+        name: impl Into<String>,
+        kind: VarKind,
+        lower: f64,
+        upper: f64,
+    ) -> usize {
         let (lower, upper) = match kind {
             VarKind::Binary => (lower.max(0.0), upper.min(1.0)),
             _ => (lower, upper),
         };
-        self.vars.push(Variable { name: name.into(), kind, lower, upper });
+        self.vars.push(Variable {
+            name: name.into(),
+            kind,
+            lower,
+            upper,
+        });
         self.vars.len() - 1
     }
 
@@ -110,29 +124,58 @@ impl MilpProblem {
     }
 
     /// Add a row `lower <= a x <= upper`; returns its index.
-    pub fn add_row(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, lower: f64, upper: f64) -> usize {
-        self.rows.push(Row { name: name.into(), coeffs, lower, upper });
+    pub fn add_row(
+        &mut self,
+        name: impl Into<String>,
+        coeffs: Vec<(usize, f64)>,
+        lower: f64,
+        upper: f64,
+    ) -> usize {
+        self.rows.push(Row {
+            name: name.into(),
+            coeffs,
+            lower,
+            upper,
+        });
         self.rows.len() - 1
     }
 
     /// `a x <= rhs`.
-    pub fn add_le(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+    pub fn add_le(
+        &mut self,
+        name: impl Into<String>,
+        coeffs: Vec<(usize, f64)>,
+        rhs: f64,
+    ) -> usize {
         self.add_row(name, coeffs, f64::NEG_INFINITY, rhs)
     }
 
     /// `a x >= rhs`.
-    pub fn add_ge(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+    pub fn add_ge(
+        &mut self,
+        name: impl Into<String>,
+        coeffs: Vec<(usize, f64)>,
+        rhs: f64,
+    ) -> usize {
         self.add_row(name, coeffs, rhs, f64::INFINITY)
     }
 
     /// `a x == rhs`.
-    pub fn add_eq(&mut self, name: impl Into<String>, coeffs: Vec<(usize, f64)>, rhs: f64) -> usize {
+    pub fn add_eq(
+        &mut self,
+        name: impl Into<String>,
+        coeffs: Vec<(usize, f64)>,
+        rhs: f64,
+    ) -> usize {
         self.add_row(name, coeffs, rhs, rhs)
     }
 
     /// Number of integral (binary or integer) variables.
     pub fn n_integer(&self) -> usize {
-        self.vars.iter().filter(|v| v.kind != VarKind::Continuous).count()
+        self.vars
+            .iter()
+            .filter(|v| v.kind != VarKind::Continuous)
+            .count()
     }
 
     /// Objective value `c^T x + c0 + 1/2 x^T P x` at `x`.
@@ -141,7 +184,13 @@ impl MilpProblem {
         let quad: f64 = self
             .quadratic
             .iter()
-            .map(|&(i, j, p)| if i == j { 0.5 * p * x[i] * x[i] } else { p * x[i] * x[j] })
+            .map(|&(i, j, p)| {
+                if i == j {
+                    0.5 * p * x[i] * x[i]
+                } else {
+                    p * x[i] * x[j]
+                }
+            })
             .sum();
         lin + self.objective_offset + quad
     }
@@ -209,7 +258,9 @@ impl MilpProblem {
             }
         }
         if !self.objective_offset.is_finite() {
-            return Err(MilpError::InvalidModel("objective offset is not finite".into()));
+            return Err(MilpError::InvalidModel(
+                "objective offset is not finite".into(),
+            ));
         }
         Ok(())
     }

@@ -17,7 +17,11 @@ pub struct ParseOptions {
 
 impl Default for ParseOptions {
     fn default() -> Self {
-        ParseOptions { dt: 1.0, variables: None, max_depth: 128 }
+        ParseOptions {
+            dt: 1.0,
+            variables: None,
+            max_depth: 128,
+        }
     }
 }
 

@@ -13,7 +13,11 @@ pub struct Trace {
 impl Trace {
     /// Number of steps.
     pub fn len(&self) -> usize {
-        if self.variables.is_empty() { 0 } else { self.data.len() / self.variables.len() }
+        if self.variables.is_empty() {
+            0
+        } else {
+            self.data.len() / self.variables.len()
+        }
     }
     /// True when there are no steps.
     pub fn is_empty(&self) -> bool {

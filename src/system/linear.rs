@@ -74,7 +74,13 @@ impl LinearSystem {
     }
 
     /// One step `A_t x + B_t u + w`.
-    pub fn step(&self, t: usize, x: &DVector<f64>, u: &DVector<f64>, w: &DVector<f64>) -> DVector<f64> {
+    pub fn step(
+        &self,
+        t: usize,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> DVector<f64> {
         self.a_at(t) * x + self.b_at(t) * u + w
     }
 }
