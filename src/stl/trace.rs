@@ -1,4 +1,6 @@
-//! Discrete-time traces (SKELETON).
+//! Discrete-time traces `x_0 x_1 … x_{N}` (the paper's `ξ_N`): one row of state values
+//! per sampling step, columns in [`crate::stl::Spec::variables`] order, and a CSV reader.
+
 use serde::{Deserialize, Serialize};
 
 /// A discrete-time trace: `data[t * variables.len() + i]` is variable `i` at step `t`.
@@ -10,7 +12,171 @@ pub struct Trace {
     pub data: Vec<f64>,
 }
 
+/// Why a trace could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TraceError {
+    /// A trace needs at least one column.
+    #[error("a trace needs at least one variable")]
+    NoVariables,
+    /// The number of samples is not a multiple of the number of variables.
+    #[error("{values} values do not fill rows of {width} variables")]
+    Ragged {
+        /// values given
+        values: usize,
+        /// variables per row
+        width: usize,
+    },
+    /// A sample is NaN or infinite.
+    #[error("sample {index} is not finite")]
+    NotFinite {
+        /// index into `data`
+        index: usize,
+    },
+    /// The CSV has no header line.
+    #[error("the CSV is empty: expected a header line with the variable names")]
+    EmptyCsv,
+    /// A variable has no column in the CSV header.
+    #[error("the CSV has no column '{name}' (header: {header})")]
+    MissingColumn {
+        /// the variable
+        name: String,
+        /// the header line
+        header: String,
+    },
+    /// A header names the same column twice.
+    #[error("the CSV header names column '{name}' twice")]
+    DuplicateColumn {
+        /// the column
+        name: String,
+    },
+    /// A row has the wrong number of fields.
+    #[error("line {line}: expected {expected} fields, found {found}")]
+    FieldCount {
+        /// 1-based line number
+        line: usize,
+        /// header width
+        expected: usize,
+        /// fields found
+        found: usize,
+    },
+    /// A field is not a finite number.
+    #[error("line {line}, column '{column}': '{text}' is not a finite number")]
+    BadNumber {
+        /// 1-based line number
+        line: usize,
+        /// column name
+        column: String,
+        /// the field
+        text: String,
+    },
+}
+
 impl Trace {
+    /// A trace from row-major samples.
+    ///
+    /// # Errors
+    /// [`TraceError::NoVariables`], [`TraceError::Ragged`], [`TraceError::NotFinite`].
+    pub fn new(variables: Vec<String>, data: Vec<f64>) -> Result<Trace, TraceError> {
+        if variables.is_empty() {
+            return Err(TraceError::NoVariables);
+        }
+        if !data.len().is_multiple_of(variables.len()) {
+            return Err(TraceError::Ragged {
+                values: data.len(),
+                width: variables.len(),
+            });
+        }
+        if let Some(index) = data.iter().position(|x| !x.is_finite()) {
+            return Err(TraceError::NotFinite { index });
+        }
+        Ok(Trace { variables, data })
+    }
+
+    /// A trace from one row per step.
+    ///
+    /// # Errors
+    /// As [`Trace::new`]; a row of the wrong width is [`TraceError::Ragged`].
+    pub fn from_rows(variables: Vec<String>, rows: &[Vec<f64>]) -> Result<Trace, TraceError> {
+        if let Some(r) = rows.iter().find(|r| r.len() != variables.len()) {
+            return Err(TraceError::Ragged {
+                values: r.len(),
+                width: variables.len(),
+            });
+        }
+        Trace::new(variables, rows.concat())
+    }
+
+    /// Read a CSV with a header line of column names and one row per step. The columns
+    /// named in `variables` are taken in that order (so the trace matches
+    /// [`crate::stl::Spec::variables`]); other columns, such as a time column `t`, are
+    /// ignored. Blank lines and `#` comment lines are skipped; fields are trimmed.
+    ///
+    /// ```
+    /// use riskstl::stl::Trace;
+    /// let csv = "t,y,x\n0,1,2\n0.1,3,4\n";
+    /// let tr = Trace::from_csv(csv, &["x".to_string(), "y".to_string()]).unwrap();
+    /// assert_eq!(tr.data, vec![2.0, 1.0, 4.0, 3.0]);
+    /// ```
+    ///
+    /// # Errors
+    /// [`TraceError::EmptyCsv`], [`TraceError::MissingColumn`],
+    /// [`TraceError::DuplicateColumn`], [`TraceError::FieldCount`],
+    /// [`TraceError::BadNumber`], [`TraceError::NoVariables`].
+    pub fn from_csv(text: &str, variables: &[String]) -> Result<Trace, TraceError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (_, header_line) = lines.next().ok_or(TraceError::EmptyCsv)?;
+        let header: Vec<&str> = header_line.split(',').map(str::trim).collect();
+        for (k, h) in header.iter().enumerate() {
+            if header[..k].contains(h) {
+                return Err(TraceError::DuplicateColumn {
+                    name: h.to_string(),
+                });
+            }
+        }
+        let mut columns = Vec::with_capacity(variables.len());
+        for v in variables {
+            match header.iter().position(|h| h == v) {
+                Some(k) => columns.push(k),
+                None => {
+                    return Err(TraceError::MissingColumn {
+                        name: v.clone(),
+                        header: header_line.to_string(),
+                    })
+                }
+            }
+        }
+        let mut data = Vec::new();
+        for (line, l) in lines {
+            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+            if fields.len() != header.len() {
+                return Err(TraceError::FieldCount {
+                    line,
+                    expected: header.len(),
+                    found: fields.len(),
+                });
+            }
+            for (&k, v) in columns.iter().zip(variables) {
+                let text = fields[k];
+                match text.parse::<f64>() {
+                    Ok(x) if x.is_finite() => data.push(x),
+                    _ => {
+                        return Err(TraceError::BadNumber {
+                            line,
+                            column: v.clone(),
+                            text: text.to_string(),
+                        })
+                    }
+                }
+            }
+        }
+        Trace::new(variables.to_vec(), data)
+    }
+
     /// Number of steps.
     pub fn len(&self) -> usize {
         if self.variables.is_empty() {
@@ -19,11 +185,16 @@ impl Trace {
             self.data.len() / self.variables.len()
         }
     }
+
     /// True when there are no steps.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
     /// The state at step `t`.
+    ///
+    /// # Panics
+    /// If `t >= self.len()`.
     pub fn row(&self, t: usize) -> &[f64] {
         let n = self.variables.len();
         &self.data[t * n..(t + 1) * n]

@@ -1,0 +1,170 @@
+//! Hand-computed Boolean and robustness values per operator, including the interval
+//! edges (t+a, t+b, t'' = t', windows that end at the last sample, a = b, a = 0).
+
+mod stl_support;
+
+use riskstl::stl::{
+    parse, robustness, robustness_signal, satisfied, satisfied_signal, EvalError, Formula,
+    ParseOptions, Trace,
+};
+use stl_support::{naive_rob, naive_sat};
+
+/// x = [1, -2, 3, 0.5, -1, 4], y = [2, 1, -1, 3, 3, 0].
+fn trace() -> Trace {
+    let x = [1.0, -2.0, 3.0, 0.5, -1.0, 4.0];
+    let y = [2.0, 1.0, -1.0, 3.0, 3.0, 0.0];
+    let rows: Vec<Vec<f64>> = x.iter().zip(&y).map(|(a, b)| vec![*a, *b]).collect();
+    Trace::from_rows(vec!["x".into(), "y".into()], &rows).unwrap()
+}
+
+fn formula(src: &str) -> Formula {
+    let opts = ParseOptions {
+        variables: Some(vec!["x".into(), "y".into()]),
+        ..ParseOptions::default()
+    };
+    parse(src, &opts).unwrap().formula
+}
+
+/// Robustness and satisfaction at `t`, checked against the naive reference as well.
+fn check(src: &str, t: usize, rob: f64, sat: bool) {
+    let f = formula(src);
+    let tr = trace();
+    assert_eq!(
+        robustness(&f, &tr, t).unwrap(),
+        rob,
+        "robustness of {src} at {t}"
+    );
+    assert_eq!(
+        satisfied(&f, &tr, t).unwrap(),
+        sat,
+        "satisfaction of {src} at {t}"
+    );
+    assert_eq!(
+        naive_rob(&f, &tr, t),
+        rob,
+        "naive robustness of {src} at {t}"
+    );
+    assert_eq!(
+        naive_sat(&f, &tr, t),
+        sat,
+        "naive satisfaction of {src} at {t}"
+    );
+}
+
+#[test]
+fn predicates_and_boolean_connectives() {
+    check("x >= 0", 1, -2.0, false);
+    check("x >= 0", 3, 0.5, true);
+    check("y <= 0", 5, 0.0, true); // boundary: alpha = 0 holds, robustness 0
+    check("!(y <= 0)", 5, -0.0, false);
+    check("x >= 0 & y >= 3", 0, -1.0, false);
+    check("x >= 0 | y >= 3", 0, 1.0, true);
+    check("x >= 0 -> y >= 3", 0, -1.0, false);
+    check("x >= 5 -> y >= 3", 0, 4.0, true);
+    check("2*x - y + 1 >= 0", 2, 8.0, true); // 6 + 1 + 1
+}
+
+#[test]
+fn eventually_and_always_windows() {
+    check("F[1,3] x >= 0", 0, 3.0, true); // window x1..x3 = -2, 3, 0.5
+    check("G[1,3] x >= 0", 0, -2.0, false);
+    check("F[1,3] x >= 0", 2, 4.0, true); // window x3..x5 ends at the last sample
+    check("G[1,3] x >= 0", 2, -1.0, false);
+    check("F[2,2] x >= 0", 1, 0.5, true); // a = b
+    check("G[2,2] x >= 0", 1, 0.5, true);
+    check("G[0,0] x >= 0", 4, -1.0, false); // a = 0 = b
+    check("F[0,1] x >= 0", 4, 4.0, true);
+    check("G[0,1] x >= 4", 4, -5.0, false); // t+a = 4 counts
+    check("F[0,1] x >= 4", 4, 0.0, true); // t+b = 5 counts
+}
+
+#[test]
+fn until_edges() {
+    // i=1: min(x1=-2, min(y0,y1)=1) = -2; i=2: min(3, -1) = -1; i=3: min(0.5, -1) = -1
+    check("y >= 0 U[1,3] x >= 0", 0, -1.0, false);
+    check("y >= 0 U[1,3] x >= 0", 2, -1.0, false);
+    // i=0 at t=3: psi = x3 = 0.5, phi = y3 = 3 -> 0.5 (t' = t + a = t)
+    check("y >= 0 U[0,2] x >= 0", 3, 0.5, true);
+    // phi must hold at t'' = t' too: x2 >= 0 but y2 < 0 at t' = 2
+    check("y >= 0 U[1,1] x >= 0", 1, -1.0, false);
+    // psi at t' = t + b = 5 (last sample), phi on [3, 5] = 3, 3, 0
+    check("y >= 0 U[2,2] x >= 0", 3, 0.0, true);
+    check("true U[0,2] x >= 0", 0, 3.0, true); // = F[0,2]
+    check("false U[0,2] x >= 0", 0, f64::NEG_INFINITY, false);
+}
+
+#[test]
+fn release_edges() {
+    // i=1: max(x1=-2, max(y0,y1)=2) = 2; i=2: 3; i=3: max(0.5, 2) = 2
+    check("y >= 0 R[1,3] x >= 0", 0, 2.0, true);
+    // i=0: max(y1-2 = -1, x1 = -2)
+    check("x >= 0 R[0,0] y >= 2", 1, -1.0, false);
+    // t' = 4: y4 - 2 = 1; t' = 5: max(y5 - 2 = -2, max(x4, x5) = 4) = 4 -> min 1
+    check("x >= 0 R[0,1] y >= 2", 4, 1.0, true);
+    check("false R[1,3] x >= 0", 0, -2.0, false); // = G[1,3]
+    check("true R[1,3] x >= 0", 0, f64::INFINITY, true);
+}
+
+#[test]
+fn constants_and_margins() {
+    check("G[0,1] true", 0, f64::INFINITY, true);
+    check("F[0,1] false", 0, f64::NEG_INFINITY, false);
+    // margin per absolute step, the last entry holds afterwards
+    check("x >= 0 margin[0.5, 1]", 0, 0.5, true);
+    check("x >= 0 margin[0.5, 1]", 2, 2.0, true);
+    check("G[0,2] x >= 0 margin[0.5, 1]", 2, -2.0, false); // x3 - 1 = -0.5, x4 - 1 = -2
+    check("!(x >= 0 margin[2])", 0, 1.0, true);
+}
+
+#[test]
+fn signals_cover_every_defined_step() {
+    let tr = trace();
+    let f = formula("F[1,3] x >= 0");
+    assert_eq!(robustness_signal(&f, &tr).unwrap(), vec![3.0, 3.0, 4.0]);
+    assert_eq!(satisfied_signal(&f, &tr).unwrap(), vec![true, true, true]);
+    let g = formula("G[0,1] x >= 0");
+    assert_eq!(
+        robustness_signal(&g, &tr).unwrap(),
+        vec![-2.0, -2.0, 0.5, -1.0, -1.0]
+    );
+}
+
+#[test]
+fn short_traces_and_wrong_widths_are_errors() {
+    let tr = trace();
+    let f = formula("F[1,3] x >= 0");
+    assert_eq!(
+        robustness(&f, &tr, 3),
+        Err(EvalError::TraceTooShort { need: 7, have: 6 })
+    );
+    assert_eq!(
+        satisfied(&formula("G[0,9] x >= 0"), &tr, 0),
+        Err(EvalError::TraceTooShort { need: 10, have: 6 })
+    );
+    let narrow = Trace::new(vec!["x".into()], vec![1.0, 2.0]).unwrap();
+    assert_eq!(
+        robustness(&formula("y >= 0"), &narrow, 0),
+        Err(EvalError::VariableCountMismatch { need: 2, have: 1 })
+    );
+}
+
+#[test]
+fn trace_csv_reader() {
+    let vars = vec!["x".to_string(), "y".to_string()];
+    let tr = Trace::from_csv("t, y, x\n0, 1, 2\n\n1, 3.5, -4\n", &vars).unwrap();
+    assert_eq!(tr.data, vec![2.0, 1.0, -4.0, 3.5]);
+    let missing = Trace::from_csv("t,x\n0,1\n", &vars).unwrap_err();
+    assert_eq!(
+        missing.to_string(),
+        "the CSV has no column 'y' (header: t,x)"
+    );
+    let bad = Trace::from_csv("x,y\n1,2\n1,abc\n", &vars).unwrap_err();
+    assert_eq!(
+        bad.to_string(),
+        "line 3, column 'y': 'abc' is not a finite number"
+    );
+    let short = Trace::from_csv("x,y\n1\n", &vars).unwrap_err();
+    assert_eq!(short.to_string(), "line 2: expected 2 fields, found 1");
+    assert!(Trace::from_csv("", &vars).is_err());
+    assert!(Trace::from_csv("x,y\n1,nan\n", &vars).is_err());
+}
