@@ -187,9 +187,12 @@ pub(crate) fn tokenize(src: &str) -> Result<Vec<Token>, ParseError> {
         });
         i += len;
     }
+    // The end sits right after the last token, so "expected more" errors point there
+    // rather than at trailing comments or blank lines.
+    let end = out.last().map_or(0, |t| t.span.end);
     out.push(Token {
         tok: Tok::Eof,
-        span: Span::new(src.len(), src.len()),
+        span: Span::new(end, end),
     });
     Ok(out)
 }

@@ -234,10 +234,10 @@ impl<'s> Parser<'s> {
     /// "expected X, found Y" at the current token (`UnexpectedEnd` at the end).
     pub fn unexpected<T>(&self, expected: &str, hint: &str) -> PResult<T> {
         let t = self.peek();
-        let kind = if t.tok == Tok::Eof {
-            ParseErrorKind::UnexpectedEnd
-        } else {
-            ParseErrorKind::UnexpectedToken
+        let (kind, hint) = match (&t.tok, hint) {
+            (Tok::Eof, "") => (ParseErrorKind::UnexpectedEnd, "the input ends here"),
+            (Tok::Eof, h) => (ParseErrorKind::UnexpectedEnd, h),
+            (_, h) => (ParseErrorKind::UnexpectedToken, h),
         };
         self.err(
             kind,

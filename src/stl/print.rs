@@ -163,11 +163,9 @@ impl Printer<'_> {
         if self.dt == 1.0 {
             write!(w, "[{}, {}]", iv.a, iv.b)
         } else {
-            w.write_char('[')?;
-            number(w, iv.a as f64 * self.dt)?;
-            w.write_str(", ")?;
-            number(w, iv.b as f64 * self.dt)?;
-            w.write_char(']')
+            let a = time(iv.a, self.dt);
+            let b = time(iv.b, self.dt);
+            write!(w, "[{a}, {b}]")
         }
     }
 
@@ -214,6 +212,24 @@ impl Printer<'_> {
         }
         Ok(())
     }
+}
+
+/// `steps * dt` with the fewest decimals that the parser maps back to `steps` (so
+/// `3 * 0.1` prints as `0.3`, not `0.30000000000000004`).
+fn time(steps: usize, dt: f64) -> String {
+    let v = steps as f64 * dt;
+    let n = steps as f64;
+    for d in 0..=15 {
+        let text = format!("{v:.d$}");
+        if let Ok(back) = text.parse::<f64>() {
+            if (back / dt - n).abs() <= 1e-10 * n.max(1.0) {
+                return text;
+            }
+        }
+    }
+    let mut text = String::new();
+    let _ = number(&mut text, v);
+    text
 }
 
 /// A finite number in the shortest form that reads back exactly.
