@@ -297,3 +297,41 @@ fn nnf_and_len_follow_the_paper() {
     );
     assert_eq!(p("a >= 0").horizon(), 0);
 }
+
+#[test]
+fn extreme_numbers_print_and_read_back_exactly() {
+    for c in [
+        1e-300,
+        3.0e-7,
+        0.1,
+        1.0 / 3.0,
+        123456.789,
+        1e20,
+        1.7976931348623157e308,
+    ] {
+        let f = Formula::Pred(pred(&[(0, -c), (1, c)], c));
+        let text = f.to_string();
+        let opts = ParseOptions {
+            variables: Some(vec!["a".into(), "b".into()]),
+            ..ParseOptions::default()
+        };
+        assert_eq!(parse(&text, &opts).unwrap().formula, f, "{text}");
+    }
+    assert_eq!(p("x >= 1e-300").to_string(), "x[0] - 1e-300 >= 0");
+    assert_eq!(p("2.5e20 * x >= 0").to_string(), "2.5e20*x[0] >= 0");
+}
+
+#[test]
+fn columns_count_characters_and_spans_are_bytes() {
+    let src = "□[0,2] (x ≥ 0 ∧ y ≥ $)";
+    let err = parse(src, &ParseOptions::default()).unwrap_err();
+    assert_eq!(err.kind, ParseErrorKind::UnexpectedCharacter);
+    assert_eq!((err.line, err.column), (1, 21));
+    assert_eq!(&src[err.span.start..err.span.end], "$");
+    let src = "let a = x >= 0;\n\nlet b = ;\na & b";
+    let err = parse(src, &ParseOptions::default()).unwrap_err();
+    assert_eq!(
+        (err.kind, err.line, err.column),
+        (ParseErrorKind::UnexpectedToken, 3, 9)
+    );
+}

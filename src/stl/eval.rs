@@ -141,9 +141,12 @@ fn signal(f: &Formula, trace: &Trace, offset: usize, count: usize, mode: Mode) -
             } else {
                 1.0
             };
-            (offset..offset + count)
-                .map(|t| {
-                    let v = p.value(trace.row(t), t);
+            let n = trace.variables.len();
+            trace.data[offset * n..(offset + count) * n]
+                .chunks_exact(n)
+                .enumerate()
+                .map(|(k, x)| {
+                    let v = p.value(x, offset + k);
                     sign * match mode {
                         Mode::Robust => v,
                         Mode::Boolean if v >= 0.0 => 1.0,
