@@ -1,4 +1,27 @@
-//! Branch and bound over Clarabel relaxations (SKELETON).
+//! Branch and bound over Clarabel relaxations.
+//!
+//! Solves `min c^T x + 1/2 x^T P x` over the rows and bounds of a [`MilpProblem`] with
+//! `x_j` integral for binary/integer variables. Each node is a box of integer bounds; its
+//! relaxation (integrality dropped, see [`super::relax`]) gives a lower bound, which prunes
+//! the node when it is no better than the incumbent (within `abs_gap`/`rel_gap`).
+//!
+//! The search is best-bound with depth-first plunging: after a node is branched, one child
+//! is processed at once and the other goes to a priority queue ordered by the parent's
+//! bound. Branching uses pseudo-costs (average objective gain per unit of rounding, learned
+//! from every solved child; the most-fractional rule until some are known). Before each
+//! LP, row activity bounds propagate onto the integer bounds ([`super::propagate`]).
+//! Primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
+//! dive at the root and every `heuristic_frequency` nodes. A caller-supplied start is the
+//! first incumbent when it is feasible (checked with the scaled violation).
+//!
+//! The MILP encodings of the paper's STL constraints (eq. (X_reform) after tightening)
+//! are the main customers; the search is deterministic (no hashing, no time-dependent
+//! decisions besides the time limit), so a problem gives the same nodes everywhere.
+
+mod heuristics;
+mod pseudocost;
+mod search;
+
 use super::model::{MilpError, MilpProblem};
 use serde::{Deserialize, Serialize};
 
@@ -31,6 +54,18 @@ pub struct BnbSettings {
     pub rel_gap: f64,
     /// Integrality tolerance.
     pub int_tol: f64,
+    /// Feasibility tolerance of an incumbent (row/bound violation scaled by `1 + |side|`).
+    pub feas_tol: f64,
+    /// Sweeps of bound propagation per node (0 disables it).
+    pub propagation_passes: usize,
+    /// Run fix-and-solve and diving every this many nodes (0: only at the root).
+    pub heuristic_frequency: usize,
+    /// Maximum LPs of one dive (0 disables diving).
+    pub dive_lps: usize,
+    /// Interior-point iteration limit of one relaxation.
+    pub lp_max_iter: u32,
+    /// Gap and feasibility tolerance of the relaxations.
+    pub lp_tol: f64,
 }
 
 impl Default for BnbSettings {
@@ -41,7 +76,48 @@ impl Default for BnbSettings {
             abs_gap: 1e-6,
             rel_gap: 1e-4,
             int_tol: 1e-6,
+            feas_tol: 1e-6,
+            propagation_passes: 5,
+            heuristic_frequency: 0,
+            dive_lps: 20,
+            lp_max_iter: 100,
+            lp_tol: 1e-8,
         }
+    }
+}
+
+impl BnbSettings {
+    /// Check that every limit and tolerance is meaningful.
+    ///
+    /// # Errors
+    /// [`MilpError::InvalidModel`] naming the offending field.
+    pub fn validate(&self) -> Result<(), MilpError> {
+        let bad = |name: &str, v: f64| {
+            Err(MilpError::InvalidModel(format!(
+                "setting {name} = {v} is out of range"
+            )))
+        };
+        if self.time_limit.is_nan() || self.time_limit <= 0.0 {
+            return bad("time_limit", self.time_limit);
+        }
+        for (name, v) in [("abs_gap", self.abs_gap), ("rel_gap", self.rel_gap)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v);
+            }
+        }
+        if !(self.int_tol > 0.0 && self.int_tol < 0.5) {
+            return bad("int_tol", self.int_tol);
+        }
+        if !(self.feas_tol > 0.0 && self.feas_tol < 1.0) {
+            return bad("feas_tol", self.feas_tol);
+        }
+        if !(self.lp_tol > 0.0 && self.lp_tol < 1e-2) {
+            return bad("lp_tol", self.lp_tol);
+        }
+        if self.lp_max_iter == 0 {
+            return bad("lp_max_iter", 0.0);
+        }
+        Ok(())
     }
 }
 
@@ -60,6 +136,9 @@ pub struct MilpSolution {
     pub nodes: usize,
     /// Wall time in milliseconds.
     pub time_ms: f64,
+    /// Relaxations (LP/QP solves) made, heuristics included.
+    #[serde(default)]
+    pub lp_count: usize,
 }
 
 /// A MILP solver backend.
@@ -76,6 +155,19 @@ pub trait MilpSolver {
 }
 
 /// Our branch and bound.
+///
+/// ```
+/// use riskstl::milp::{BranchAndBound, MilpProblem, MilpSolver, SolveStatus};
+/// // max x + y s.t. 2x + 2y <= 3, x, y binary  ->  optimum -1 (one of them is 1)
+/// let mut p = MilpProblem::new("tiny");
+/// let x = p.add_binary("x");
+/// let y = p.add_binary("y");
+/// p.add_le("cap", vec![(x, 2.0), (y, 2.0)], 3.0);
+/// p.objective = vec![(x, -1.0), (y, -1.0)];
+/// let sol = BranchAndBound::default().solve(&p, None).unwrap();
+/// assert_eq!(sol.status, SolveStatus::Optimal);
+/// assert!((sol.objective.unwrap() + 1.0).abs() < 1e-6);
+/// ```
 #[derive(Clone, Debug, Default)]
 pub struct BranchAndBound {
     /// Settings.
@@ -92,9 +184,11 @@ impl BranchAndBound {
 impl MilpSolver for BranchAndBound {
     fn solve(
         &self,
-        _problem: &MilpProblem,
-        _start: Option<&[f64]>,
+        problem: &MilpProblem,
+        start: Option<&[f64]>,
     ) -> Result<MilpSolution, MilpError> {
-        todo!("branch and bound")
+        problem.validate()?;
+        self.settings.validate()?;
+        Ok(search::solve(problem, &self.settings, start))
     }
 }

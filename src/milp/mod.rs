@@ -2,9 +2,12 @@
 //! and bound over Clarabel relaxations, and MPS import/export.
 
 pub mod bnb;
+pub mod clock;
 pub mod encode;
 pub mod model;
 pub mod mps;
+pub mod propagate;
+pub mod relax;
 
 pub use bnb::{BnbSettings, BranchAndBound, MilpSolution, MilpSolver, SolveStatus};
 pub use model::{MilpError, MilpProblem, Row, VarKind, Variable};

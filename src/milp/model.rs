@@ -218,7 +218,12 @@ impl MilpProblem {
     pub fn validate(&self) -> Result<(), MilpError> {
         let n = self.vars.len();
         for v in &self.vars {
-            if v.lower.is_nan() || v.upper.is_nan() || v.lower > v.upper {
+            if v.lower.is_nan()
+                || v.upper.is_nan()
+                || v.lower > v.upper
+                || v.lower == f64::INFINITY
+                || v.upper == f64::NEG_INFINITY
+            {
                 return Err(MilpError::InvalidModel(format!(
                     "variable '{}' has bounds [{}, {}]",
                     v.name, v.lower, v.upper
@@ -226,7 +231,12 @@ impl MilpProblem {
             }
         }
         for r in &self.rows {
-            if r.lower.is_nan() || r.upper.is_nan() || r.lower > r.upper {
+            if r.lower.is_nan()
+                || r.upper.is_nan()
+                || r.lower > r.upper
+                || r.lower == f64::INFINITY
+                || r.upper == f64::NEG_INFINITY
+            {
                 return Err(MilpError::InvalidModel(format!(
                     "row '{}' has sides [{}, {}]",
                     r.name, r.lower, r.upper
@@ -264,4 +274,88 @@ impl MilpProblem {
         }
         Ok(())
     }
+}
+
+impl MilpProblem {
+    /// Largest bound or row violation at `x`, each scaled by `1 + |bound|` (integrality
+    /// is not checked). `x` must have one entry per variable; a wrong length gives
+    /// `f64::INFINITY`.
+    pub fn max_scaled_violation(&self, x: &[f64]) -> f64 {
+        if x.len() != self.vars.len() || x.iter().any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let side = |excess: f64, b: f64| {
+            if b.is_finite() {
+                excess / (1.0 + b.abs())
+            } else {
+                0.0
+            }
+        };
+        let mut worst: f64 = 0.0;
+        for (v, &xj) in self.vars.iter().zip(x) {
+            worst = worst.max(side(v.lower - xj, v.lower));
+            worst = worst.max(side(xj - v.upper, v.upper));
+        }
+        for r in &self.rows {
+            let ax: f64 = r
+                .coeffs
+                .iter()
+                .map(|&(j, c)| c * x.get(j).copied().unwrap_or(f64::NAN))
+                .sum();
+            if ax.is_nan() {
+                return f64::INFINITY;
+            }
+            worst = worst.max(side(r.lower - ax, r.lower));
+            worst = worst.max(side(ax - r.upper, r.upper));
+        }
+        worst
+    }
+
+    /// A copy with duplicate coefficients merged (rows, objective, quadratic), zero
+    /// coefficients dropped, and integral variables' bounds rounded inwards. Assumes
+    /// [`MilpProblem::validate`] passed.
+    pub fn normalized(&self) -> MilpProblem {
+        let mut p = self.clone();
+        for v in &mut p.vars {
+            if v.kind != VarKind::Continuous {
+                if v.lower.is_finite() {
+                    v.lower = (v.lower - 1e-9).ceil();
+                }
+                if v.upper.is_finite() {
+                    v.upper = (v.upper + 1e-9).floor();
+                }
+            }
+        }
+        for r in &mut p.rows {
+            r.coeffs = merge_linear(&r.coeffs);
+        }
+        p.objective = merge_linear(&p.objective);
+        let mut q = p.quadratic.clone();
+        q.sort_by_key(|a| (a.0, a.1));
+        let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(q.len());
+        for (i, j, v) in q {
+            match merged.last_mut() {
+                Some(last) if last.0 == i && last.1 == j => last.2 += v,
+                _ => merged.push((i, j, v)),
+            }
+        }
+        merged.retain(|t| t.2 != 0.0);
+        p.quadratic = merged;
+        p
+    }
+}
+
+/// Sort by index, sum duplicates, drop zeros.
+fn merge_linear(c: &[(usize, f64)]) -> Vec<(usize, f64)> {
+    let mut c = c.to_vec();
+    c.sort_by_key(|t| t.0);
+    let mut out: Vec<(usize, f64)> = Vec::with_capacity(c.len());
+    for (j, v) in c {
+        match out.last_mut() {
+            Some(last) if last.0 == j => last.1 += v,
+            _ => out.push((j, v)),
+        }
+    }
+    out.retain(|t| t.1 != 0.0);
+    out
 }

@@ -1,0 +1,442 @@
+//! The tree search: node queue, processing of one node, limits and the final status.
+
+use super::super::clock::Clock;
+use super::super::model::{MilpProblem, VarKind};
+use super::super::propagate::propagate;
+use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
+use super::pseudocost::PseudoCosts;
+use super::{BnbSettings, MilpSolution, SolveStatus};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// How the node was reached from its parent (for pseudo-cost updates).
+#[derive(Clone, Copy, Debug)]
+struct Branch {
+    pos: usize,
+    up: bool,
+    dist: f64,
+    parent_bound: f64,
+}
+
+/// An open node: bounds of the integer variables (by position) and the parent's bound.
+#[derive(Clone, Debug)]
+struct Node {
+    id: usize,
+    depth: usize,
+    bound: f64,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    branch: Option<Branch>,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Node {
+    /// Max-heap order: the smallest bound is the greatest; then deeper, then older.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .bound
+            .total_cmp(&self.bound)
+            .then(self.depth.cmp(&other.depth))
+            .then(other.id.cmp(&self.id))
+    }
+}
+
+/// Solve a validated problem with validated settings.
+pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>) -> MilpSolution {
+    let p = problem.normalized();
+    let mut search = Search::new(&p, s);
+    if let Some(x) = start {
+        search.offer_start(x);
+    }
+    let mut sol = search.run();
+    if sol.status == SolveStatus::Unbounded {
+        // The relaxation is unbounded: the MILP is unbounded if it is feasible at all.
+        let mut feas = p.clone();
+        feas.objective.clear();
+        feas.quadratic.clear();
+        feas.objective_offset = 0.0;
+        let mut s2 = s.clone();
+        s2.abs_gap = 1.0;
+        let mut search2 = Search::new(&feas, &s2);
+        search2.clock = search.clock;
+        search2.lp_count = search.lp_count;
+        search2.nodes = search.nodes;
+        let f = search2.run();
+        sol = MilpSolution {
+            status: match f.status {
+                SolveStatus::Optimal => SolveStatus::Unbounded,
+                other => other,
+            },
+            x: f.x,
+            objective: None,
+            best_bound: f64::NEG_INFINITY,
+            nodes: f.nodes,
+            time_ms: search.clock.millis(),
+            lp_count: f.lp_count,
+        };
+        if sol.status == SolveStatus::Infeasible {
+            sol.best_bound = f64::INFINITY;
+        }
+    }
+    sol
+}
+
+/// State of one branch-and-bound run.
+pub(super) struct Search<'a> {
+    pub(super) p: &'a MilpProblem,
+    pub(super) s: &'a BnbSettings,
+    /// Variable index of each integer position.
+    pub(super) ints: Vec<usize>,
+    pub(super) root_lo: Vec<f64>,
+    pub(super) root_hi: Vec<f64>,
+    pub(super) clock: Clock,
+    pub(super) incumbent: Option<(Vec<f64>, f64)>,
+    heap: BinaryHeap<Node>,
+    pc: PseudoCosts,
+    pub(super) nodes: usize,
+    pub(super) lp_count: usize,
+    next_id: usize,
+    /// Smallest bound of a node given up for numerical reasons (+inf if none).
+    lost_bound: f64,
+    pub(super) tuning: LpTuning,
+    /// The root relaxation was unbounded.
+    unbounded: bool,
+}
+
+impl<'a> Search<'a> {
+    fn new(p: &'a MilpProblem, s: &'a BnbSettings) -> Self {
+        let ints: Vec<usize> = (0..p.vars.len())
+            .filter(|&j| p.vars[j].kind != VarKind::Continuous)
+            .collect();
+        Search {
+            p,
+            s,
+            root_lo: p.vars.iter().map(|v| v.lower).collect(),
+            root_hi: p.vars.iter().map(|v| v.upper).collect(),
+            pc: PseudoCosts::new(ints.len()),
+            ints,
+            clock: Clock::start(),
+            incumbent: None,
+            heap: BinaryHeap::new(),
+            nodes: 0,
+            lp_count: 0,
+            next_id: 0,
+            lost_bound: f64::INFINITY,
+            tuning: LpTuning {
+                max_iter: s.lp_max_iter,
+                tol_gap: s.lp_tol,
+                tol_feas: s.lp_tol,
+                equilibrate: true,
+            },
+            unbounded: false,
+        }
+    }
+
+    /// Prune threshold: nodes with a bound at or above it cannot improve enough.
+    pub(super) fn cutoff(&self) -> f64 {
+        match &self.incumbent {
+            None => f64::INFINITY,
+            Some((_, z)) => z - self.s.abs_gap.max(self.s.rel_gap * z.abs()),
+        }
+    }
+
+    /// Round the integers of `x`; if the point is feasible, take it as incumbent when
+    /// better. Returns whether it was feasible.
+    pub(super) fn offer(&mut self, x: &[f64]) -> bool {
+        let mut x = x.to_vec();
+        for &j in &self.ints {
+            if let Some(v) = x.get_mut(j) {
+                *v = v.round();
+            }
+        }
+        if self.p.max_scaled_violation(&x) > self.s.feas_tol {
+            return false;
+        }
+        let z = self.p.objective_value(&x);
+        if !z.is_finite() {
+            return false;
+        }
+        if self.incumbent.as_ref().is_none_or(|(_, best)| z < *best) {
+            self.incumbent = Some((x, z));
+        }
+        true
+    }
+
+    fn offer_start(&mut self, x: &[f64]) {
+        if x.len() == self.p.vars.len() {
+            let ok_int = self
+                .ints
+                .iter()
+                .all(|&j| (x[j] - x[j].round()).abs() <= self.s.int_tol.max(1e-6));
+            if ok_int {
+                self.offer(x);
+            }
+        }
+    }
+
+    /// Relaxation over full bounds, with one retry on failure.
+    pub(super) fn lp(&mut self, lo: &[f64], hi: &[f64]) -> LpOutcome {
+        self.lp_count += 1;
+        let out = solve_relaxation(self.p, lo, hi, &self.tuning);
+        if out != LpOutcome::Failed {
+            return out;
+        }
+        self.lp_count += 1;
+        solve_relaxation(self.p, lo, hi, &self.tuning.fallback())
+    }
+
+    /// Full variable bounds of a node (continuous from the root).
+    fn full_bounds(&self, node: &Node) -> (Vec<f64>, Vec<f64>) {
+        let mut lo = self.root_lo.clone();
+        let mut hi = self.root_hi.clone();
+        for (k, &j) in self.ints.iter().enumerate() {
+            lo[j] = node.lo[k];
+            hi[j] = node.hi[k];
+        }
+        (lo, hi)
+    }
+
+    fn root(&mut self) -> Option<Node> {
+        let lo: Vec<f64> = self.ints.iter().map(|&j| self.root_lo[j]).collect();
+        let hi: Vec<f64> = self.ints.iter().map(|&j| self.root_hi[j]).collect();
+        if lo.iter().zip(&hi).any(|(l, h)| l > h) {
+            return None;
+        }
+        Some(self.make_node(0, f64::NEG_INFINITY, lo, hi, None))
+    }
+
+    fn make_node(
+        &mut self,
+        depth: usize,
+        bound: f64,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        branch: Option<Branch>,
+    ) -> Node {
+        self.next_id += 1;
+        Node {
+            id: self.next_id,
+            depth,
+            bound,
+            lo,
+            hi,
+            branch,
+        }
+    }
+
+    /// Lowest bound over the open nodes (and `extra`), lost nodes included.
+    fn open_bound(&self, extra: Option<&Node>) -> f64 {
+        let mut b = self.lost_bound;
+        if let Some(n) = self.heap.peek() {
+            b = b.min(n.bound);
+        }
+        if let Some(n) = extra {
+            b = b.min(n.bound);
+        }
+        b
+    }
+
+    fn limit_hit(&self) -> bool {
+        self.nodes >= self.s.node_limit || self.clock.seconds() >= self.s.time_limit
+    }
+
+    /// The main loop.
+    fn run(&mut self) -> MilpSolution {
+        let mut next = self.root();
+        let mut stopped = false;
+        while let Some(node) = next.take().or_else(|| self.heap.pop()) {
+            if node.bound >= self.cutoff() {
+                continue;
+            }
+            if self.limit_hit() {
+                self.heap.push(node);
+                stopped = true;
+                break;
+            }
+            self.nodes += 1;
+            let children = self.process(node);
+            if self.unbounded {
+                return self.finish(SolveStatus::Unbounded);
+            }
+            next = self.enqueue(children);
+        }
+        let status = if stopped {
+            SolveStatus::LimitReached
+        } else if self.lost_bound < self.cutoff() {
+            SolveStatus::NumericalTrouble
+        } else if self.incumbent.is_some() {
+            SolveStatus::Optimal
+        } else {
+            SolveStatus::Infeasible
+        };
+        self.finish(status)
+    }
+
+    /// Push all children but the plunge child, which is returned.
+    fn enqueue(&mut self, mut children: Vec<(Node, bool)>) -> Option<Node> {
+        let mut plunge = None;
+        while let Some((child, preferred)) = children.pop() {
+            if preferred && plunge.is_none() {
+                plunge = Some(child);
+            } else {
+                self.heap.push(child);
+            }
+        }
+        plunge
+    }
+
+    fn finish(&mut self, status: SolveStatus) -> MilpSolution {
+        let (x, objective) = match self.incumbent.take() {
+            Some((x, z)) => (Some(x), Some(z)),
+            None => (None, None),
+        };
+        let open = self.open_bound(None);
+        let best_bound = match (status, objective) {
+            (SolveStatus::Unbounded, _) => f64::NEG_INFINITY,
+            (SolveStatus::Infeasible, _) => f64::INFINITY,
+            (SolveStatus::Optimal, Some(z)) => open.min(z),
+            (_, Some(z)) => open.min(z),
+            (_, None) => open,
+        };
+        MilpSolution {
+            status,
+            x,
+            objective,
+            best_bound,
+            nodes: self.nodes,
+            time_ms: self.clock.millis(),
+            lp_count: self.lp_count,
+        }
+    }
+
+    /// Propagate, solve the relaxation, update the incumbent, return children
+    /// `(node, is_plunge_candidate)`.
+    fn process(&mut self, mut node: Node) -> Vec<(Node, bool)> {
+        let (mut lo, mut hi) = self.full_bounds(&node);
+        if self.s.propagation_passes > 0
+            && !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes)
+        {
+            return Vec::new();
+        }
+        for (k, &j) in self.ints.iter().enumerate() {
+            node.lo[k] = lo[j];
+            node.hi[k] = hi[j];
+        }
+        let (lo, hi) = self.full_bounds(&node);
+        let (x, bound) = match self.lp(&lo, &hi) {
+            LpOutcome::Infeasible => return Vec::new(),
+            LpOutcome::Optimal { x, bound, .. } => (x, bound.max(node.bound)),
+            LpOutcome::Unbounded if node.depth == 0 => {
+                self.unbounded = true;
+                return Vec::new();
+            }
+            LpOutcome::Unbounded | LpOutcome::Failed => return self.blind_branch(node),
+        };
+        if let Some(b) = node.branch {
+            self.pc.record(b.pos, b.up, b.dist, bound - b.parent_bound);
+        }
+        if bound >= self.cutoff() {
+            return Vec::new();
+        }
+        let frac = self.fractional(&x);
+        if frac.is_empty() {
+            if !self.offer(&x) && !self.fix_and_solve(&x, &lo, &hi) {
+                let mut n = node;
+                n.bound = bound;
+                return self.blind_branch(n);
+            }
+            return Vec::new();
+        }
+        self.offer(&x);
+        let freq = self.s.heuristic_frequency;
+        if node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)) {
+            self.heuristics(&x, &lo, &hi);
+            if bound >= self.cutoff() {
+                return Vec::new();
+            }
+        }
+        node.bound = bound;
+        self.branch(node, &frac, &x)
+    }
+
+    /// Fractional integer positions `(position, fractional part)`.
+    fn fractional(&self, x: &[f64]) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for (k, &j) in self.ints.iter().enumerate() {
+            let f = x[j] - x[j].floor();
+            if f > self.s.int_tol && f < 1.0 - self.s.int_tol {
+                out.push((k, f));
+            }
+        }
+        out
+    }
+
+    /// Two children on the chosen variable; the plunge goes to the cheaper side.
+    fn branch(&mut self, node: Node, frac: &[(usize, f64)], x: &[f64]) -> Vec<(Node, bool)> {
+        let Some((k, f)) = self.pc.select(frac) else {
+            return Vec::new();
+        };
+        let v = x[self.ints[k]];
+        let (gd, gu) = self.pc.estimate(k, f);
+        let prefer_up = gu < gd || (gu == gd && f >= 0.5);
+        let mut down_hi = node.hi.clone();
+        down_hi[k] = v.floor();
+        let mut up_lo = node.lo.clone();
+        up_lo[k] = v.floor() + 1.0;
+        let bd = Branch {
+            pos: k,
+            up: false,
+            dist: f,
+            parent_bound: node.bound,
+        };
+        let bu = Branch {
+            pos: k,
+            up: true,
+            dist: 1.0 - f,
+            parent_bound: node.bound,
+        };
+        let down = self.make_node(
+            node.depth + 1,
+            node.bound,
+            node.lo.clone(),
+            down_hi,
+            Some(bd),
+        );
+        let up = self.make_node(node.depth + 1, node.bound, up_lo, node.hi, Some(bu));
+        vec![(down, !prefer_up), (up, prefer_up)]
+    }
+
+    /// Branch without LP information on the first unfixed integer variable (after a
+    /// relaxation failure); if all are fixed, the node is lost.
+    fn blind_branch(&mut self, node: Node) -> Vec<(Node, bool)> {
+        let Some(k) = (0..self.ints.len()).find(|&k| node.hi[k] > node.lo[k]) else {
+            self.lost_bound = self.lost_bound.min(node.bound);
+            return Vec::new();
+        };
+        let (l, h) = (node.lo[k], node.hi[k]);
+        let split = if l.is_finite() {
+            l
+        } else if h.is_finite() {
+            h - 1.0
+        } else {
+            0.0
+        };
+        let mut down_hi = node.hi.clone();
+        down_hi[k] = split;
+        let mut up_lo = node.lo.clone();
+        up_lo[k] = split + 1.0;
+        let down = self.make_node(node.depth + 1, node.bound, node.lo.clone(), down_hi, None);
+        let up = self.make_node(node.depth + 1, node.bound, up_lo, node.hi, None);
+        vec![(down, true), (up, false)]
+    }
+}

@@ -1,0 +1,195 @@
+//! Bound propagation by row activity bounds.
+//!
+//! For a row `l <= sum_k a_k x_k <= u` and box bounds on `x`, the activity of the other
+//! terms lies in `[min_j, max_j]`, so `a_j x_j <= u - min_j` and `a_j x_j >= l - max_j`.
+//! These implied bounds are rounded inwards for integral variables (`x_j <= floor(.)`),
+//! which is what fixes binaries in big-M rows once the continuous states are bounded.
+//! A row whose minimum activity exceeds `u` (or maximum is below `l`) proves the box
+//! empty. Continuous bounds are tightened only in the working copy (they help chains of
+//! implications) and only by significant steps, so the number of passes stays small.
+
+use super::model::{MilpProblem, VarKind};
+use super::relax::is_inf;
+
+/// Feasibility slack of the infeasibility test (scaled by `1 + |side|`).
+const INFEAS_TOL: f64 = 1e-7;
+/// Slack before rounding an implied bound of an integral variable.
+const INT_SLACK: f64 = 1e-6;
+/// A continuous bound moves only if it improves by this relative amount.
+const MIN_STEP: f64 = 1e-3;
+
+/// Activity bounds of a row: finite parts and counts of infinite contributions.
+struct Activity {
+    min: f64,
+    max: f64,
+    min_inf: usize,
+    max_inf: usize,
+}
+
+fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
+    let mut act = Activity {
+        min: 0.0,
+        max: 0.0,
+        min_inf: 0,
+        max_inf: 0,
+    };
+    for &(j, a) in coeffs {
+        let (mn, mx) = if a > 0.0 {
+            (a * lo[j], a * hi[j])
+        } else {
+            (a * hi[j], a * lo[j])
+        };
+        if is_inf(mn) || mn.is_nan() {
+            act.min_inf += 1;
+        } else {
+            act.min += mn;
+        }
+        if is_inf(mx) || mx.is_nan() {
+            act.max_inf += 1;
+        } else {
+            act.max += mx;
+        }
+    }
+    act
+}
+
+/// Tighten `lo`/`hi` (one entry per variable) in place.
+///
+/// Returns `false` when the box is proven empty. At most `max_passes` sweeps over the
+/// rows are made.
+pub fn propagate(problem: &MilpProblem, lo: &mut [f64], hi: &mut [f64], max_passes: usize) -> bool {
+    for _ in 0..max_passes {
+        let mut changed = false;
+        for r in &problem.rows {
+            match propagate_row(problem, &r.coeffs, r.lower, r.upper, lo, hi) {
+                None => return false,
+                Some(c) => changed |= c,
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    true
+}
+
+/// One row; `None` if infeasible, else whether a bound changed.
+fn propagate_row(
+    problem: &MilpProblem,
+    coeffs: &[(usize, f64)],
+    lower: f64,
+    upper: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+) -> Option<bool> {
+    let act = activity(coeffs, lo, hi);
+    let has_u = !is_inf(upper);
+    let has_l = !is_inf(lower);
+    if has_u && act.min_inf == 0 && act.min > upper + INFEAS_TOL * (1.0 + upper.abs()) {
+        return None;
+    }
+    if has_l && act.max_inf == 0 && act.max < lower - INFEAS_TOL * (1.0 + lower.abs()) {
+        return None;
+    }
+    let mut changed = false;
+    for &(j, a) in coeffs {
+        if a == 0.0 {
+            continue;
+        }
+        let (mn, mx) = if a > 0.0 {
+            (a * lo[j], a * hi[j])
+        } else {
+            (a * hi[j], a * lo[j])
+        };
+        // Residual min/max activity of the other terms.
+        let rest_min = residual(act.min, act.min_inf, mn);
+        let rest_max = residual(act.max, act.max_inf, mx);
+        // a x_j <= upper - rest_min ; a x_j >= lower - rest_max
+        let mut new_lo = lo[j];
+        let mut new_hi = hi[j];
+        if has_u {
+            if let Some(rm) = rest_min {
+                let t = (upper - rm) / a;
+                if a > 0.0 {
+                    new_hi = new_hi.min(t);
+                } else {
+                    new_lo = new_lo.max(t);
+                }
+            }
+        }
+        if has_l {
+            if let Some(rm) = rest_max {
+                let t = (lower - rm) / a;
+                if a > 0.0 {
+                    new_lo = new_lo.max(t);
+                } else {
+                    new_hi = new_hi.min(t);
+                }
+            }
+        }
+        if let Some(c) = commit(problem.vars[j].kind, j, new_lo, new_hi, lo, hi) {
+            changed |= c;
+        } else {
+            return None;
+        }
+    }
+    Some(changed)
+}
+
+/// Activity of the other terms, if finite.
+fn residual(total: f64, n_inf: usize, own: f64) -> Option<f64> {
+    let own_inf = is_inf(own) || own.is_nan();
+    match (n_inf, own_inf) {
+        (0, _) => Some(total - own),
+        (1, true) => Some(total),
+        _ => None,
+    }
+}
+
+/// Store improved bounds; `None` if they cross.
+fn commit(
+    kind: VarKind,
+    j: usize,
+    new_lo: f64,
+    new_hi: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+) -> Option<bool> {
+    let mut changed = false;
+    if kind == VarKind::Continuous {
+        let scale = 1.0 + lo[j].abs().min(hi[j].abs()).min(1e6);
+        if new_lo > lo[j] + MIN_STEP * scale && !is_inf(new_lo) {
+            lo[j] = new_lo;
+            changed = true;
+        }
+        if new_hi < hi[j] - MIN_STEP * scale && !is_inf(new_hi) {
+            hi[j] = new_hi;
+            changed = true;
+        }
+        if lo[j] > hi[j] + INFEAS_TOL * (1.0 + hi[j].abs()) {
+            return None;
+        }
+        if lo[j] > hi[j] {
+            lo[j] = hi[j];
+        }
+    } else {
+        if !is_inf(new_lo) {
+            let r = (new_lo - INT_SLACK).ceil();
+            if r > lo[j] {
+                lo[j] = r;
+                changed = true;
+            }
+        }
+        if !is_inf(new_hi) {
+            let r = (new_hi + INT_SLACK).floor();
+            if r < hi[j] {
+                hi[j] = r;
+                changed = true;
+            }
+        }
+        if lo[j] > hi[j] {
+            return None;
+        }
+    }
+    Some(changed)
+}
