@@ -1,0 +1,134 @@
+//! Covariance checks and square roots.
+//!
+//! * [`check_covariance`]: a covariance must be square, finite, symmetric and positive
+//!   semidefinite **within a tolerance**: with `s = max(1, max_ij |Σ_ij|)` and
+//!   [`COV_TOLERANCE`] `= 1e-9`, we require `|Σ_ij − Σ_ji| ≤ 1e-9·s` and
+//!   `λ_min(Σ) ≥ −1e-9·s` (eigenvalues of the symmetric part).
+//! * [`psd_factor`]: a factor `S` (`n×r`, `r` = numerical rank) with `S Sᵀ = Σ` by a
+//!   diagonally pivoted (semidefinite) Cholesky factorisation, which handles singular
+//!   matrices such as the paper's Σ that is zero on the position states. It uses only
+//!   `+ − × / sqrt`, so it is bit-identical natively and on wasm32.
+use super::linear::{check_finite, SystemError};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// Relative tolerance for symmetry and positive semidefiniteness (see the module docs).
+pub const COV_TOLERANCE: f64 = 1e-9;
+
+/// `max(1, max |Σ_ij|)`, the scale the tolerances are relative to.
+fn scale(m: &DMatrix<f64>) -> f64 {
+    m.iter().fold(1.0_f64, |acc, v| acc.max(v.abs()))
+}
+
+/// Validate a covariance of dimension `n`; `what` names it in the messages.
+///
+/// # Errors
+/// [`SystemError::Dimension`] for a wrong shape, [`SystemError::NonFinite`] for NaN or
+/// infinity, [`SystemError::NotPsd`] for asymmetry or a negative eigenvalue beyond the
+/// tolerance (the message gives the offending entry or eigenvalue).
+pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), SystemError> {
+    if cov.shape() != (n, n) {
+        return Err(SystemError::Dimension(format!(
+            "{what}: {}x{}, expected {n}x{n}",
+            cov.nrows(),
+            cov.ncols()
+        )));
+    }
+    check_finite(what, cov)?;
+    let tol = COV_TOLERANCE * scale(cov);
+    for i in 0..n {
+        for j in 0..i {
+            if (cov[(i, j)] - cov[(j, i)]).abs() > tol {
+                return Err(SystemError::NotPsd(format!(
+                    "{what}: not symmetric, entry ({i}, {j}) = {} but ({j}, {i}) = {}",
+                    cov[(i, j)],
+                    cov[(j, i)]
+                )));
+            }
+        }
+    }
+    if n == 0 {
+        return Ok(());
+    }
+    let sym = (cov + cov.transpose()) * 0.5;
+    let min = SymmetricEigen::new(sym)
+        .eigenvalues
+        .iter()
+        .fold(f64::INFINITY, |acc, &v| acc.min(v));
+    if min < -tol {
+        return Err(SystemError::NotPsd(format!(
+            "{what}: not positive semidefinite (eigenvalue {min})"
+        )));
+    }
+    Ok(())
+}
+
+/// A factor `S` with `S Sᵀ = Σ` (`n×r`, `r` the numerical rank) of a symmetric positive
+/// semidefinite `Σ`, by pivoted Cholesky: at each step the largest remaining diagonal
+/// entry is the pivot; the factorisation stops when it is at most
+/// `n·ε·max(1, max diag)`. Rows of `S` are in the original order.
+///
+/// # Errors
+/// [`SystemError`] as [`check_covariance`].
+///
+/// # Example
+/// ```
+/// use nalgebra::DMatrix;
+/// let cov = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 0.0]); // rank 1
+/// let s = riskstl::system::psd_factor(&cov).unwrap();
+/// assert_eq!(s.ncols(), 1);
+/// assert!((&s * s.transpose() - cov).abs().max() < 1e-15);
+/// ```
+pub fn psd_factor(cov: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
+    let n = cov.nrows();
+    check_covariance("covariance", cov, n)?;
+    let sym = (cov + cov.transpose()) * 0.5;
+    let mut d: Vec<f64> = (0..n).map(|i| sym[(i, i)]).collect();
+    let stop = n as f64 * f64::EPSILON * d.iter().fold(1.0_f64, |a, &v| a.max(v));
+    let mut l = DMatrix::zeros(n, n);
+    let mut done = vec![false; n];
+    let mut rank = 0;
+    while rank < n {
+        let pivot = (0..n)
+            .filter(|&i| !done[i])
+            .fold(None, |best: Option<usize>, i| match best {
+                Some(b) if d[b] >= d[i] => Some(b),
+                _ => Some(i),
+            });
+        let Some(p) = pivot else { break };
+        if d[p] <= stop {
+            break;
+        }
+        let root = d[p].sqrt();
+        l[(p, rank)] = root;
+        done[p] = true;
+        for i in (0..n).filter(|&i| !done[i]) {
+            let mut v = sym[(i, p)];
+            for c in 0..rank {
+                v -= l[(i, c)] * l[(p, c)];
+            }
+            let lij = v / root;
+            l[(i, rank)] = lij;
+            d[i] -= lij * lij;
+        }
+        rank += 1;
+    }
+    Ok(l.columns(0, rank).into_owned())
+}
+
+/// Sample mean and population covariance (divisor `N`) of equally weighted samples: the
+/// exact moments of the empirical distribution.
+pub(crate) fn sample_moments(samples: &[DVector<f64>], n: usize) -> (DVector<f64>, DMatrix<f64>) {
+    let count = samples.len().max(1) as f64;
+    let mut mean = DVector::zeros(n);
+    for s in samples {
+        mean += s;
+    }
+    mean /= count;
+    let mut cov = DMatrix::zeros(n, n);
+    for s in samples {
+        let d = s - &mean;
+        cov += &d * d.transpose();
+    }
+    cov /= count;
+    (mean, cov)
+}
