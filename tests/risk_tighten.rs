@@ -92,13 +92,8 @@ fn example_1_of_the_paper() {
     assert_eq!((q3.coeffs.clone(), q3.constant), (vec![(0, 1.0)], -3.0));
     for (q, m) in [(q1, &m1), (q2, &m2), (q3, &m3)] {
         assert_eq!(q.margin.len(), 6);
-        for k in 0..6 {
-            assert!(
-                (q.margin[k] - m[k]).abs() < 1e-12,
-                "step {k}: {} vs {}",
-                q.margin[k],
-                m[k]
-            );
+        for (k, (got, want)) in q.margin.iter().zip(m.iter()).enumerate() {
+            assert!((got - want).abs() < 1e-12, "step {k}: {got} vs {want}");
         }
     }
     // margins: 3 predicates × 6 steps, each as listed in the formula.

@@ -222,7 +222,7 @@ fn build(
 
 /// Conjunction with ⊤ dropped, ⊥ absorbing, singletons unwrapped.
 fn and(cs: Vec<AtomTree>) -> AtomTree {
-    if cs.iter().any(|c| *c == AtomTree::False) {
+    if cs.contains(&AtomTree::False) {
         return AtomTree::False;
     }
     let mut kept: Vec<AtomTree> = cs.into_iter().filter(|c| *c != AtomTree::True).collect();
@@ -235,7 +235,7 @@ fn and(cs: Vec<AtomTree>) -> AtomTree {
 
 /// Disjunction with ⊥ dropped, ⊤ absorbing, singletons unwrapped.
 fn or(cs: Vec<AtomTree>) -> AtomTree {
-    if cs.iter().any(|c| *c == AtomTree::True) {
+    if cs.contains(&AtomTree::True) {
         return AtomTree::True;
     }
     let mut kept: Vec<AtomTree> = cs.into_iter().filter(|c| *c != AtomTree::False).collect();
