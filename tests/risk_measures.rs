@@ -289,6 +289,29 @@ fn law_invariance_under_permutation() {
     }
 }
 
+/// The two-point law −σ/Δ w.p. 1 − δ, σΔ w.p. δ (mean 0, variance σ² = 1) has CVaR_δ = Δ,
+/// so DR-CVaR over the mean–variance set is at least DR-VaR = Δ: the two are equal.
+#[test]
+fn two_point_law_attains_dr_cvar() {
+    let big_delta = 3.0; // δ = 0.1
+    let mut x = vec![-1.0 / big_delta; 9];
+    x.push(big_delta);
+    let (m, v) = (RiskMeasure::Expectation.from_samples(&x).unwrap(), {
+        let mv = RiskMeasure::MeanVariance { lambda: 1.0 }
+            .from_samples(&x)
+            .unwrap();
+        mv - RiskMeasure::Expectation.from_samples(&x).unwrap()
+    });
+    assert!(close(m, 0.0, 1e-12) && close(v, 1.0, 1e-12));
+    let cvar = RiskMeasure::Cvar { delta: 0.1 }.from_samples(&x).unwrap();
+    assert!(close(
+        cvar,
+        gaussian::dr_cvar(0.0, 1.0, 0.1).unwrap(),
+        1e-12
+    ));
+    assert!(close(cvar, gaussian::dr_var(0.0, 1.0, 0.1).unwrap(), 1e-12));
+}
+
 #[test]
 fn invalid_parameters_are_errors() {
     let x = [1.0, 2.0];

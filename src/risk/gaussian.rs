@@ -14,8 +14,9 @@
 //!   variance (Calafiore & El Ghaoui 2006, Theorem 3.1, the one-sided Chebyshev/Cantelli
 //!   bound, used in Lemma 1 of the paper). DR-CVaR over the same set is equal to DR-VaR
 //!   (Zymler, Kuhn & Rustem 2013, "Worst-case value-at-risk of nonlinear portfolios",
-//!   Theorem 2.2: for a moment ambiguity set the worst-case CVaR equals the worst-case VaR),
-//!   so [`dr_cvar`] returns the same number.
+//!   Management Science 59(1), which shows that worst-case VaR and worst-case CVaR coincide
+//!   for mean–covariance ambiguity sets; for a linear loss see also Lotfi & Zenios 2018,
+//!   EJOR 269, Proposition 1 and Remark 6), so [`dr_cvar`] returns the same number.
 //!
 //! All functions take `δ ∈ (0, 1]` and `σ ≥ 0`; `δ = 1` gives `VaR_1 = −∞` when `σ > 0`
 //! (the infimum of the definition is over all `t`, since `P(X ≤ t) ≥ 0` always holds).
@@ -208,7 +209,7 @@ pub fn dr_var(mu: f64, sigma: f64, delta: f64) -> Result<f64, RiskError> {
 }
 
 /// Distributionally robust CVaR over the same set; equal to [`dr_var`] (Zymler, Kuhn &
-/// Rustem 2013, Theorem 2.2).
+/// Rustem 2013; Lotfi & Zenios 2018, Proposition 1).
 ///
 /// # Errors
 /// As [`var`].
