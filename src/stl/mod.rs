@@ -10,6 +10,7 @@
 //! assert!(satisfied(&spec.formula, &trace, 0).unwrap());
 //! ```
 
+mod arith;
 pub mod ast;
 pub mod eval;
 mod expr;
