@@ -141,6 +141,14 @@ fn short_traces_and_wrong_widths_are_errors() {
         satisfied(&formula("G[0,9] x >= 0"), &tr, 0),
         Err(EvalError::TraceTooShort { need: 10, have: 6 })
     );
+    let empty = Formula::Always(
+        riskstl::stl::Interval { a: 3, b: 1 },
+        Box::new(Formula::True),
+    );
+    assert_eq!(
+        robustness(&empty, &tr, 0),
+        Err(EvalError::EmptyInterval { a: 3, b: 1 })
+    );
     let narrow = Trace::new(vec!["x".into()], vec![1.0, 2.0]).unwrap();
     assert_eq!(
         robustness(&formula("y >= 0"), &narrow, 0),

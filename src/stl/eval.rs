@@ -35,6 +35,14 @@ pub enum EvalError {
         /// available
         have: usize,
     },
+    /// A hand-built formula has an interval with `a > b` (the parser never builds one).
+    #[error("interval [{a}, {b}] is empty")]
+    EmptyInterval {
+        /// lower end
+        a: usize,
+        /// upper end
+        b: usize,
+    },
     /// The formula uses more state variables than the trace has columns.
     #[error("the formula uses {need} state variables but the trace has {have} columns")]
     VariableCountMismatch {
@@ -66,7 +74,7 @@ enum Mode {
 /// # Errors
 /// [`EvalError::TraceTooShort`] if the trace has fewer than `t + len(φ) + 1` steps,
 /// [`EvalError::VariableCountMismatch`] if the formula uses more variables than the trace
-/// has columns.
+/// has columns, [`EvalError::EmptyInterval`] for a hand-built interval with `a > b`.
 pub fn robustness(f: &Formula, trace: &Trace, t: usize) -> Result<f64, EvalError> {
     at(f, trace, t, Mode::Robust)
 }
@@ -100,6 +108,19 @@ pub fn satisfied_signal(f: &Formula, trace: &Trace) -> Result<Vec<bool>, EvalErr
 
 /// Validate and return `len(φ)`.
 fn check(f: &Formula, trace: &Trace, t: usize) -> Result<usize, EvalError> {
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        if let Formula::Until(iv, ..)
+        | Formula::Release(iv, ..)
+        | Formula::Eventually(iv, _)
+        | Formula::Always(iv, _) = g
+        {
+            if iv.a > iv.b {
+                return Err(EvalError::EmptyInterval { a: iv.a, b: iv.b });
+            }
+        }
+        stack.extend(g.children());
+    }
     let need_vars = f.variable_count();
     if need_vars > trace.variables.len() {
         return Err(EvalError::VariableCountMismatch {
