@@ -176,3 +176,42 @@ fn trace_csv_reader() {
     assert!(Trace::from_csv("", &vars).is_err());
     assert!(Trace::from_csv("x,y\n1,nan\n", &vars).is_err());
 }
+
+#[test]
+fn long_traces_are_evaluated_block_by_block_without_seams() {
+    // 40_000 steps span several evaluation blocks (16_384 steps each)
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) % 9) as f64 - 4.0
+    };
+    let data: Vec<f64> = (0..80_000).map(|_| next()).collect();
+    let tr = Trace::new(vec!["x".into(), "y".into()], data).unwrap();
+    for src in [
+        "G[0,100] (F[0,10] x >= 0 | y <= 1)",
+        "x >= -3 U[2,40] y >= 3",
+        "!(x >= 2) R[0,30] (F[5,9] y >= 3 & x <= 3)",
+    ] {
+        let f = formula(src);
+        let sig = robustness_signal(&f, &tr).unwrap();
+        let sat = satisfied_signal(&f, &tr).unwrap();
+        assert_eq!(sig.len(), 40_000 - f.horizon());
+        for t in [
+            0,
+            1,
+            16_383,
+            16_384,
+            16_385,
+            32_767,
+            32_768,
+            32_769,
+            sig.len() - 1,
+        ] {
+            assert_eq!(sig[t], naive_rob(&f, &tr, t), "{src} at {t}");
+            assert_eq!(sig[t], robustness(&f, &tr, t).unwrap(), "{src} at {t}");
+            assert_eq!(sat[t], naive_sat(&f, &tr, t), "{src} at {t}");
+        }
+    }
+}

@@ -13,6 +13,8 @@
 //! until to the end of the trace, computed backwards by
 //! `w(s) = min(ρφ(s), max(ρψ(s), w(s+1)))` (it holds in the two-element lattice, hence in
 //! every distributive lattice, in particular `(ℝ, max, min)`); release is the dual.
+//! Whole signals are computed in blocks of 16384 steps (plus the formula's horizon), so
+//! the intermediate signals stay in cache and memory does not grow with the trace.
 //!
 //! The paper evaluates a formula at `t` on `x_t … x_{t+N}` with `N ≥ len(φ)`: a trace
 //! with fewer than `t + len(φ) + 1` steps is an [`EvalError::TraceTooShort`]. The
@@ -84,8 +86,8 @@ pub fn robustness(f: &Formula, trace: &Trace, t: usize) -> Result<f64, EvalError
 /// # Errors
 /// As [`robustness`] at `t = 0`.
 pub fn robustness_signal(f: &Formula, trace: &Trace) -> Result<Vec<f64>, EvalError> {
-    check(f, trace, 0)?;
-    Ok(signal(f, trace, 0, trace.len(), Mode::Robust))
+    let len = check(f, trace, 0)?;
+    Ok(blocked(f, trace, len, Mode::Robust))
 }
 
 /// Boolean satisfaction at step `t`.
@@ -101,8 +103,8 @@ pub fn satisfied(f: &Formula, trace: &Trace, t: usize) -> Result<bool, EvalError
 /// # Errors
 /// As [`robustness`] at `t = 0`.
 pub fn satisfied_signal(f: &Formula, trace: &Trace) -> Result<Vec<bool>, EvalError> {
-    check(f, trace, 0)?;
-    let s = signal(f, trace, 0, trace.len(), Mode::Boolean);
+    let len = check(f, trace, 0)?;
+    let s = blocked(f, trace, len, Mode::Boolean);
     Ok(s.into_iter().map(|v| v > 0.0).collect())
 }
 
@@ -143,6 +145,27 @@ fn at(f: &Formula, trace: &Trace, t: usize, mode: Mode) -> Result<f64, EvalError
     let len = check(f, trace, t)?;
     let s = signal(f, trace, t, len + 1, mode);
     Ok(s.first().copied().unwrap_or(f64::NAN))
+}
+
+/// Steps per block of [`blocked`].
+const BLOCK: usize = 1 << 14;
+
+/// The whole signal, computed block by block: block `[t0, t0 + k)` needs the samples
+/// `[t0, t0 + k + len)`. Blocks keep the intermediate signals in cache; the overlap costs
+/// `len` extra steps per block, and blocks are at least `len` long, so the total work
+/// stays O(n) per operator. (The until identity holds for any end of the trace at or
+/// after `t + b`, so cutting the trace at a block end does not change the values.)
+fn blocked(f: &Formula, trace: &Trace, len: usize, mode: Mode) -> Vec<f64> {
+    let total = trace.len() - len;
+    let block = BLOCK.max(len);
+    let mut out = Vec::with_capacity(total);
+    let mut t0 = 0;
+    while t0 < total {
+        let k = block.min(total - t0);
+        out.extend(signal(f, trace, t0, k + len, mode));
+        t0 += k;
+    }
+    out
 }
 
 /// The semantics of `f` at `offset + k` for `k < count - len(f)`, using only the steps
