@@ -5,7 +5,9 @@
 //! AR(1) signals `v_t = 0.95 v_{t-1} + 0.3 u_t` with `u_t` uniform in `[-2, 2)` from
 //! splitmix64 (seed 1 for x, 2 for y), so `scripts/bench-rtamt.py` regenerates the same
 //! floats bit for bit. Prints one line per case:
-//! `riskstl formula=<k> n=<n> seconds=<best of reps> rho0=<robustness at t = 0>`.
+//! `riskstl formula=<k> n=<n> seconds=<best of reps> ns_per_sample=<..> rho0=<robustness
+//! at t = 0>` (the time is for the whole robustness signal, as RTAMT's offline monitor
+//! computes it).
 //!
 //! Run: `cargo bench --bench robustness` (release mode; a few seconds).
 
@@ -72,7 +74,10 @@ fn main() {
                 best = best.min(start.elapsed().as_secs_f64());
                 rho0 = sig[0];
             }
-            println!("riskstl formula={k} n={n} seconds={best:.6e} rho0={rho0:?}");
+            let ns = best * 1e9 / n as f64;
+            println!(
+                "riskstl formula={k} n={n} seconds={best:.6e} ns_per_sample={ns:.1} rho0={rho0:?}"
+            );
         }
     }
 }
