@@ -61,11 +61,22 @@ fn main() {
         variables: Some(vec!["x".into(), "y".into()]),
         ..ParseOptions::default()
     };
-    for n in [10_000usize, 100_000, 1_000_000] {
+    // `cargo bench` passes --bench; under `cargo test --all-targets` run a quick smoke test.
+    let full = std::env::args().any(|a| a == "--bench");
+    let sizes: &[usize] = if full {
+        &[10_000, 100_000, 1_000_000]
+    } else {
+        &[10_000]
+    };
+    for &n in sizes {
         let tr = trace(n);
         for (k, src) in FORMULAS.iter().enumerate() {
             let f = parse(src, &opts).expect("benchmark formula parses").formula;
-            let reps = if n >= 1_000_000 { 5 } else { 20 };
+            let reps = match (full, n) {
+                (false, _) => 1,
+                (true, 1_000_000) => 5,
+                _ => 20,
+            };
             let mut best = f64::INFINITY;
             let mut rho0 = f64::NAN;
             for _ in 0..reps {
