@@ -118,9 +118,9 @@ pub enum Formula {
     Until(Interval, Box<Formula>, Box<Formula>),
     /// `lhs R[a,b] rhs`
     Release(Interval, Box<Formula>, Box<Formula>),
-    /// `F[a,b] f` = ⊤ U[a,b] f
+    /// `F[a,b] f` = `⊤ U[a,b] f`
     Eventually(Interval, Box<Formula>),
-    /// `G[a,b] f` = ⊥ R[a,b] f
+    /// `G[a,b] f` = `⊥ R[a,b] f`
     Always(Interval, Box<Formula>),
 }
 
