@@ -1,40 +1,43 @@
 //! Linear-time building blocks of the evaluator: sliding-window min/max with a monotone
-//! deque (van Herk / Lemire style, O(n) independent of the window width) and the backward
+//! wedge (Lemire's streaming min/max, O(n) independent of the window width) and the backward
 //! recursion of the unbounded until/release.
 
-use std::collections::VecDeque;
-
 /// `out[t] = min` (or `max`) of `x[t+a ..= t+b]` for every `t` with `t + b < x.len()`.
-/// Each index enters and leaves the deque once, so the cost is O(x.len()).
+///
+/// Monotone wedge (Lemire): `q[head..]` holds indices of a strictly monotone run of
+/// values, best first; each index is pushed and popped at most once, so the cost is
+/// O(x.len()) whatever the window width.
 pub(crate) fn sliding(x: &[f64], a: usize, b: usize, max: bool) -> Vec<f64> {
     let m = x.len().saturating_sub(b);
-    let mut out = Vec::with_capacity(m);
-    if a == b {
-        out.extend_from_slice(&x[a.min(x.len())..(a + m).min(x.len())]);
-        return out;
+    if m == 0 {
+        return Vec::new();
     }
-    // Indices whose values are strictly monotone from front (best) to back.
-    let mut dq: VecDeque<usize> = VecDeque::with_capacity(b - a + 1);
-    let mut next = a;
-    for t in 0..m {
-        while next <= t + b {
-            let v = x[next];
-            while let Some(&k) = dq.back() {
-                let dominated = if max { v >= x[k] } else { v <= x[k] };
-                if dominated {
-                    dq.pop_back();
-                } else {
-                    break;
-                }
+    let y = &x[a..];
+    if a == b {
+        return y[..m].to_vec();
+    }
+    let w = b - a + 1;
+    let mut out = Vec::with_capacity(m);
+    let mut q: Vec<usize> = Vec::with_capacity(y.len().min(m + w));
+    let mut head = 0;
+    for (j, &v) in y.iter().enumerate().take(m + w - 1) {
+        if max {
+            while q.len() > head && y[q[q.len() - 1]] <= v {
+                q.pop();
             }
-            dq.push_back(next);
-            next += 1;
+        } else {
+            while q.len() > head && y[q[q.len() - 1]] >= v {
+                q.pop();
+            }
         }
-        while dq.front().is_some_and(|&k| k < t + a) {
-            dq.pop_front();
-        }
-        if let Some(&k) = dq.front() {
-            out.push(x[k]);
+        q.push(j);
+        if j + 1 >= w {
+            // the window is y[t ..= j]; at most one index leaves per step
+            let t = j + 1 - w;
+            if q[head] < t {
+                head += 1;
+            }
+            out.push(y[q[head]]);
         }
     }
     out
