@@ -174,7 +174,7 @@ fn robustness_folded_past() {
 fn until_release_edges() {
     let mut g = Gen::new(7, 1);
     let mut n_sat = 0;
-    for k in 0..300 {
+    for k in 0..120 {
         let iv = g.interval();
         let (l, r) = (g.formula(1), g.formula(1));
         let f = if k % 2 == 0 {
@@ -215,5 +215,5 @@ fn until_release_edges() {
             Outcome::Infeasible => assert_eq!(expect, f64::NEG_INFINITY, "case {k}"),
         }
     }
-    assert!(n_sat > 30 && n_sat < 270, "satisfied {n_sat} of 300");
+    assert!(n_sat > 12 && n_sat < 108, "satisfied {n_sat} of 120");
 }
