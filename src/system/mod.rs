@@ -10,6 +10,7 @@
 //!   mean system (eq. (x_det_sys)) and prediction-error covariances `L Σ_{W_{0:t−1}} Lᵀ`.
 //! * [`disturbance`], [`sampler`], [`linalg`]: disturbance models with validation, seeded
 //!   samplers (Gaussian, Student-t, uniform, empirical) and PSD square roots.
+//! * [`spec`]: the serde `system.json` format ([`SystemSpec`], `docs/system-json.md`).
 //!
 //! # Example
 //! ```
@@ -32,9 +33,11 @@ pub mod linear;
 pub mod presets;
 pub mod propagation;
 pub mod sampler;
+pub mod spec;
 
 pub use discretise::{discretise_zoh, expm};
 pub use disturbance::{Disturbance, NoiseModel};
 pub use linalg::{check_covariance, psd_factor, COV_TOLERANCE};
 pub use linear::{LinearSystem, SystemError};
 pub use sampler::DisturbanceSampler;
+pub use spec::{BoundSpec, DistributionSpec, DisturbanceSpec, SystemSpec};
