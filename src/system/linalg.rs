@@ -132,3 +132,41 @@ pub(crate) fn sample_moments(samples: &[DVector<f64>], n: usize) -> (DVector<f64
     cov /= count;
     (mean, cov)
 }
+
+/// The product `a·b` with a fixed summation order (`Σ_k a_ik b_kj`, `k` ascending,
+/// separate multiply and add).
+///
+/// nalgebra's `DMatrix * DMatrix` hands products whose dimensions all exceed 5 to
+/// `matrixmultiply`, which picks FMA/AVX kernels at run time on x86-64; those round
+/// differently from wasm32 (and from x86 CPUs without FMA). Everything that feeds margins
+/// or the MPC (prediction covariances, `Φ`, `G/H/L`, ZOH) uses this product instead, so it
+/// is bit-identical on every platform.
+/// Callers pass matching shapes (`a.ncols() == b.nrows()`); a mismatch does not panic
+/// but multiplies over the common prefix.
+pub fn matmul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let inner = a.ncols().min(b.nrows());
+    DMatrix::from_fn(a.nrows(), b.ncols(), |i, j| {
+        let mut acc = 0.0;
+        for k in 0..inner {
+            acc += a[(i, k)] * b[(k, j)];
+        }
+        acc
+    })
+}
+
+/// `a · s · aᵀ` with the fixed-order product [`matmul`].
+pub fn congruence(a: &DMatrix<f64>, s: &DMatrix<f64>) -> DMatrix<f64> {
+    matmul(&matmul(a, s), &a.transpose())
+}
+
+/// The product `a·x` with a fixed summation order (as [`matmul`]).
+pub fn matvec(a: &DMatrix<f64>, x: &DVector<f64>) -> DVector<f64> {
+    let inner = a.ncols().min(x.len());
+    DVector::from_fn(a.nrows(), |i, _| {
+        let mut acc = 0.0;
+        for k in 0..inner {
+            acc += a[(i, k)] * x[k];
+        }
+        acc
+    })
+}

@@ -7,6 +7,7 @@
 //! (the paper's 0.2 s controller step over the 0.1 s system step):
 //! `A' = Φ(t+n, t)`, `B' = Σ_{i<n} Φ(t+n, t+i+1) B_{t+i}` (eq. (lin_sys_soln) with a
 //! constant input).
+use super::linalg::{matmul, matvec};
 use nalgebra::{DMatrix, DVector};
 
 /// Errors of the system layer.
@@ -246,7 +247,9 @@ impl LinearSystem {
         &self.b[t.min(self.b.len() - 1)]
     }
 
-    /// One step `A_t x + B_t u + w`.
+    /// One step `A_t x + B_t u + w` (fixed-order products, bit-identical on every
+    /// platform; see [`matmul`](super::linalg::matmul)). Lengths are not checked, see
+    /// [`try_step`](Self::try_step).
     pub fn step(
         &self,
         t: usize,
@@ -254,7 +257,7 @@ impl LinearSystem {
         u: &DVector<f64>,
         w: &DVector<f64>,
     ) -> DVector<f64> {
-        self.a_at(t) * x + self.b_at(t) * u + w
+        matvec(self.a_at(t), x) + matvec(self.b_at(t), u) + w
     }
 
     /// One step with dimension checks (for user-supplied vectors).
@@ -350,8 +353,8 @@ impl LinearSystem {
         let mut gamma = DMatrix::zeros(self.n_states(), self.n_inputs());
         for i in 0..n {
             let a = self.a_at(t + i);
-            gamma = a * gamma + self.b_at(t + i);
-            phi = a * phi;
+            gamma = matmul(a, &gamma) + self.b_at(t + i);
+            phi = matmul(a, &phi);
         }
         (phi, gamma)
     }

@@ -37,7 +37,7 @@ pub mod spec;
 
 pub use discretise::{discretise_zoh, expm};
 pub use disturbance::{Disturbance, NoiseModel};
-pub use linalg::{check_covariance, psd_factor, COV_TOLERANCE};
+pub use linalg::{check_covariance, congruence, matmul, matvec, psd_factor, COV_TOLERANCE};
 pub use linear::{LinearSystem, SystemError};
 pub use sampler::DisturbanceSampler;
 pub use spec::{BoundSpec, DistributionSpec, DisturbanceSpec, SystemSpec};
