@@ -187,7 +187,30 @@ where
 }
 
 type AtomRef<'a> = Option<(&'a Predicate, usize, Polarity)>;
-type Signal<'a> = Vec<(f64, AtomRef<'a>)>;
+type Val<'a> = (f64, AtomRef<'a>);
+type Signal<'a> = Vec<Val<'a>>;
+
+/// The identity of max (`−∞`) or min (`+∞`).
+fn identity<'a>(max: bool) -> Val<'a> {
+    (
+        if max {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        },
+        None,
+    )
+}
+
+/// `y` if it is strictly larger (`max`) / smaller (`!max`) than `x`, else `x` (so ties
+/// keep the earlier atom).
+fn pick<'a>(max: bool, x: Val<'a>, y: Val<'a>) -> Val<'a> {
+    if (max && y.0 > x.0) || (!max && y.0 < x.0) {
+        y
+    } else {
+        x
+    }
+}
 
 /// The risk of `f` at steps `from .. from + count`.
 fn signal<'a, F>(
@@ -204,30 +227,24 @@ where
         return Err(too_deep());
     }
     let d = depth + 1;
-    let atom = |p: &'a Predicate, pol: Polarity, risk: &mut F| -> Result<Signal<'a>, RiskError> {
+    let mut atom = |p: &'a Predicate, pol: Polarity| -> Result<Signal<'a>, RiskError> {
         (from..from + count)
             .map(|s| Ok((risk(p, s, pol)?, Some((p, s, pol)))))
             .collect()
     };
     match f {
-        Formula::True => Ok(vec![(f64::NEG_INFINITY, None); count]),
-        Formula::False => Ok(vec![(f64::INFINITY, None); count]),
-        Formula::Pred(p) => atom(p, Polarity::Positive, risk),
-        Formula::NotPred(p) => atom(p, Polarity::Negative, risk),
+        Formula::True => Ok(vec![identity(true); count]),
+        Formula::False => Ok(vec![identity(false); count]),
+        Formula::Pred(p) => atom(p, Polarity::Positive),
+        Formula::NotPred(p) => atom(p, Polarity::Negative),
         Formula::And(cs) | Formula::Or(cs) => {
-            let is_and = matches!(f, Formula::And(_));
-            let init = if is_and {
-                f64::NEG_INFINITY
-            } else {
-                f64::INFINITY
-            };
-            let mut acc: Signal<'a> = vec![(init, None); count];
+            // ∧ → max, ∨ → min.
+            let max = matches!(f, Formula::And(_));
+            let mut acc: Signal<'a> = vec![identity(max); count];
             for c in cs {
                 let s = signal(c, from, count, risk, d)?;
                 for (a, v) in acc.iter_mut().zip(s) {
-                    if (is_and && v.0 > a.0) || (!is_and && v.0 < a.0) {
-                        *a = v;
-                    }
+                    *a = pick(max, *a, v);
                 }
             }
             Ok(acc)
@@ -236,35 +253,19 @@ where
             check_interval(i)?;
             let ls = signal(l, from, count + i.b, risk, d)?;
             let rs = signal(r, from, count + i.b, risk, d)?;
-            Ok(until_release(
-                &ls,
-                &rs,
-                *i,
-                count,
-                matches!(f, Formula::Until(..)),
-            ))
+            let until = matches!(f, Formula::Until(..));
+            Ok(until_release(&ls, &rs, *i, count, until))
         }
         Formula::Eventually(i, g) | Formula::Always(i, g) => {
+            // F = ⊤ U → min over the window; G = ⊥ R → max.
             check_interval(i)?;
             let gs = signal(g, from, count + i.b, risk, d)?;
-            let is_ev = matches!(f, Formula::Eventually(..));
-            let pick = |a: &(f64, AtomRef<'a>), b: &(f64, AtomRef<'a>)| {
-                if (is_ev && b.0 < a.0) || (!is_ev && b.0 > a.0) {
-                    *b
-                } else {
-                    *a
-                }
-            };
-            let init = if is_ev {
-                f64::INFINITY
-            } else {
-                f64::NEG_INFINITY
-            };
+            let max = matches!(f, Formula::Always(..));
             Ok((0..count)
                 .map(|s| {
                     gs[s + i.a..=s + i.b]
                         .iter()
-                        .fold((init, None), |a, b| pick(&a, b))
+                        .fold(identity(max), |a, b| pick(max, a, *b))
                 })
                 .collect())
         }
@@ -282,8 +283,8 @@ fn check_interval(i: &Interval) -> Result<(), RiskError> {
     Ok(())
 }
 
-/// Until (`min_i max(r_{s+i}, max_{j≤i} l_{s+j})`) or its dual Release, for `count`
-/// start steps from child signals of length `count + b`.
+/// Until (`min_i max(r_{s+i}, max_{j≤i} l_{s+j})`) or its dual Release (`max`/`min`
+/// swapped), for `count` start steps from child signals of length `count + b`.
 fn until_release<'a>(
     ls: &Signal<'a>,
     rs: &Signal<'a>,
@@ -291,39 +292,14 @@ fn until_release<'a>(
     count: usize,
     until: bool,
 ) -> Signal<'a> {
-    // `worse(x, y)`: x is more violating than y under the inner operator (max for U).
-    let inner = |x: (f64, AtomRef<'a>), y: (f64, AtomRef<'a>)| {
-        if (until && y.0 > x.0) || (!until && y.0 < x.0) {
-            y
-        } else {
-            x
-        }
-    };
-    let outer = |x: (f64, AtomRef<'a>), y: (f64, AtomRef<'a>)| {
-        if (until && y.0 < x.0) || (!until && y.0 > x.0) {
-            y
-        } else {
-            x
-        }
-    };
-    let inner_init = if until {
-        f64::NEG_INFINITY
-    } else {
-        f64::INFINITY
-    };
-    let outer_init = if until {
-        f64::INFINITY
-    } else {
-        f64::NEG_INFINITY
-    };
     (0..count)
         .map(|s| {
-            let mut running = (inner_init, None);
-            let mut best = (outer_init, None);
+            let mut running = identity(until);
+            let mut best = identity(!until);
             for k in 0..=i.b {
-                running = inner(running, ls[s + k]);
+                running = pick(until, running, ls[s + k]);
                 if k >= i.a {
-                    best = outer(best, inner(rs[s + k], running));
+                    best = pick(!until, best, pick(until, rs[s + k], running));
                 }
             }
             best
