@@ -293,6 +293,23 @@ fn bad_input_is_an_error() {
         ..Default::default()
     };
     assert!(tighten(&p, &sys, &not_psd, &emp, 0).is_err());
+    let long = Formula::Always(
+        Interval {
+            a: 0,
+            b: 10_000_000,
+        },
+        Box::new(p.clone()),
+    );
+    assert!(tighten(&long, &sys, &w, &s, 0).is_err());
+    let huge = Interval {
+        a: 0,
+        b: usize::MAX,
+    };
+    let nested = Formula::Always(
+        huge,
+        Box::new(Formula::Eventually(huge, Box::new(p.clone()))),
+    );
+    assert!(tighten(&nested, &sys, &w, &s, 0).is_err());
     let mut deep = p;
     for _ in 0..1000 {
         deep = Formula::And(vec![deep]);

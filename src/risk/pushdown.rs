@@ -14,7 +14,7 @@
 //! tree holds exactly when `R(φ) ≤ δ` (Definition 1, [`super::semantics`]).
 use super::measures::RiskError;
 use super::semantics::Polarity;
-use super::walk::{not_nnf, too_deep, MAX_DEPTH};
+use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Predicate};
 use serde::{Deserialize, Serialize};
 
@@ -112,7 +112,8 @@ impl AtomTree {
 ///
 /// # Errors
 /// [`RiskError::Delta`] for a non-finite bound; [`RiskError::Invalid`] for a non-NNF or
-/// too deep formula, an interval `a > b`, or a tree beyond [`MAX_NODES`].
+/// too deep formula, an interval `a > b`, a horizon beyond
+/// [`super::walk::MAX_HORIZON`], or a tree beyond [`MAX_NODES`].
 ///
 /// ```
 /// use riskstl::risk::pushdown::{push_down, AtomTree};
@@ -127,6 +128,7 @@ pub fn push_down(formula: &Formula, default_delta: f64, t: usize) -> Result<Atom
     if !default_delta.is_finite() {
         return Err(RiskError::Delta(default_delta));
     }
+    checked_horizon(formula, t)?;
     let mut budget = MAX_NODES;
     build(formula, default_delta, t, &mut budget, 0)
 }

@@ -19,7 +19,7 @@
 //! those moments. [`risk_with`] takes any atom oracle.
 use super::gaussian;
 use super::measures::{RiskError, RiskMeasure};
-use super::walk::{not_nnf, too_deep, MAX_DEPTH};
+use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Interval, Predicate, Trace};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -169,11 +169,13 @@ pub fn gaussian_measure(measure: &RiskMeasure, mu: f64, sigma: f64) -> Result<f6
 /// Definition 1 with an arbitrary atom oracle `risk(predicate, step, polarity)`.
 ///
 /// # Errors
-/// Whatever the oracle returns, a non-NNF or too deep formula, or an interval `a > b`.
+/// Whatever the oracle returns, a non-NNF or too deep formula, a horizon beyond
+/// [`super::walk::MAX_HORIZON`], or an interval `a > b`.
 pub fn risk_with<F>(formula: &Formula, t: usize, mut risk: F) -> Result<RiskValue, RiskError>
 where
     F: FnMut(&Predicate, usize, Polarity) -> Result<f64, RiskError>,
 {
+    checked_horizon(formula, t)?;
     let sig = signal(formula, t, 1, &mut risk, 0)?;
     let (value, atom) = sig.first().copied().unwrap_or((f64::NEG_INFINITY, None));
     Ok(RiskValue {

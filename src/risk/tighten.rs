@@ -31,7 +31,7 @@
 use super::gaussian::{cvar_factor, dr_factor, normal_quantile};
 use super::measures::{RiskError, RiskMeasure};
 use super::sampling::{psd_factor, NoiseSampler};
-use super::walk::{horizon, not_nnf, too_deep, MAX_DEPTH};
+use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Predicate};
 use crate::system::{Disturbance, LinearSystem};
 use nalgebra::{DMatrix, DVector};
@@ -110,7 +110,8 @@ pub struct Tightened {
 ///
 /// # Errors
 /// [`RiskError::Delta`] for a δ outside (0, 1); [`RiskError::Invalid`] for a formula not
-/// in NNF or nested too deeply, a variable index outside the state, mismatched system /
+/// in NNF, nested too deeply or with a horizon beyond [`super::walk::MAX_HORIZON`], a variable index
+/// outside the state, mismatched system /
 /// disturbance dimensions, a covariance that is not PSD, or zero empirical samples.
 ///
 /// ```
@@ -141,7 +142,7 @@ pub fn tighten(
 ) -> Result<Tightened, RiskError> {
     check_bound(settings.default_delta)?;
     let n = check_system(system, disturbance)?;
-    let h = horizon(formula)?;
+    let h = checked_horizon(formula, t0)?;
     let k_max = settings.saturate_after_steps.map_or(h, |s| s.min(h));
     let spread = match settings.method {
         TighteningMethod::Empirical => {
