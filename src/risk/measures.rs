@@ -35,11 +35,11 @@ pub enum RiskError {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum RiskMeasure {
-    /// E[X]
+    /// `E[X]`
     Expectation,
     /// ess sup X
     WorstCase,
-    /// E[X] + λ Var[X]
+    /// `E[X] + λ Var[X]`
     MeanVariance {
         /// λ > 0
         lambda: f64,
