@@ -78,6 +78,19 @@ fn empirical_values_by_hand() {
     );
 }
 
+#[test]
+fn var_rank_survives_rounding_of_one_minus_delta() {
+    // 1 − 0.7 = 0.30000000000000004 in binary: 10 (1 − δ) must still give rank 3.
+    let x: Vec<f64> = (1..=10).map(f64::from).collect();
+    for (delta, want) in [(0.7, 3.0), (0.3, 7.0), (0.1, 9.0), (0.9, 1.0), (0.05, 10.0)] {
+        assert_eq!(
+            RiskMeasure::Var { delta }.from_samples(&x).unwrap(),
+            want,
+            "δ = {delta}"
+        );
+    }
+}
+
 /// `min_z (ln(M(z)/δ))/z` on a dense log grid: an independent evaluation of EVaR.
 fn evar_grid(log_mgf: impl Fn(f64) -> f64, delta: f64) -> f64 {
     let mut best = f64::INFINITY;

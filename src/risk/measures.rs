@@ -157,7 +157,8 @@ fn mean_var(x: &[f64]) -> (f64, f64) {
 /// `N(1 − δ)` just above an integer.
 fn var_rank(n: usize, delta: f64) -> usize {
     let target = n as f64 * (1.0 - delta);
-    let k = (target - 1e-9 * n.max(1) as f64).ceil();
+    // Relative slack 1e-12 ≫ the rounding error (~1e-16) of the product.
+    let k = (target - 1e-12 * target.max(1.0)).ceil();
     (k.max(0.0) as usize).min(n)
 }
 
