@@ -56,6 +56,9 @@ pub struct BnbSettings {
     pub int_tol: f64,
     /// Feasibility tolerance of an incumbent (row/bound violation scaled by `1 + |side|`).
     pub feas_tol: f64,
+    /// Sweeps of root presolve propagation (implied bounds, then big-M coefficient
+    /// tightening; 0 disables the presolve).
+    pub presolve_passes: usize,
     /// Sweeps of bound propagation per node (0 disables it).
     pub propagation_passes: usize,
     /// Run fix-and-solve and diving every this many nodes (0: only at the root).
@@ -77,6 +80,7 @@ impl Default for BnbSettings {
             rel_gap: 1e-4,
             int_tol: 1e-6,
             feas_tol: 1e-6,
+            presolve_passes: 50,
             propagation_passes: 5,
             heuristic_frequency: 0,
             dive_lps: 20,

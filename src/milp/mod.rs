@@ -6,8 +6,10 @@ pub mod clock;
 pub mod encode;
 pub mod model;
 pub mod mps;
+pub mod presolve;
 pub mod propagate;
 pub mod relax;
+pub mod synthetic;
 
 pub use bnb::{BnbSettings, BranchAndBound, MilpSolution, MilpSolver, SolveStatus};
 pub use model::{MilpError, MilpProblem, Row, VarKind, Variable};

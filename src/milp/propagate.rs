@@ -58,10 +58,21 @@ fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
 /// Returns `false` when the box is proven empty. At most `max_passes` sweeps over the
 /// rows are made.
 pub fn propagate(problem: &MilpProblem, lo: &mut [f64], hi: &mut [f64], max_passes: usize) -> bool {
+    propagate_with_step(problem, lo, hi, max_passes, MIN_STEP)
+}
+
+/// [`propagate`] with a chosen minimum relative step for continuous bounds.
+pub fn propagate_with_step(
+    problem: &MilpProblem,
+    lo: &mut [f64],
+    hi: &mut [f64],
+    max_passes: usize,
+    min_step: f64,
+) -> bool {
     for _ in 0..max_passes {
         let mut changed = false;
         for r in &problem.rows {
-            match propagate_row(problem, &r.coeffs, r.lower, r.upper, lo, hi) {
+            match propagate_row(problem, &r.coeffs, (r.lower, r.upper), lo, hi, min_step) {
                 None => return false,
                 Some(c) => changed |= c,
             }
@@ -77,10 +88,10 @@ pub fn propagate(problem: &MilpProblem, lo: &mut [f64], hi: &mut [f64], max_pass
 fn propagate_row(
     problem: &MilpProblem,
     coeffs: &[(usize, f64)],
-    lower: f64,
-    upper: f64,
+    (lower, upper): (f64, f64),
     lo: &mut [f64],
     hi: &mut [f64],
+    min_step: f64,
 ) -> Option<bool> {
     let act = activity(coeffs, lo, hi);
     let has_u = !is_inf(upper);
@@ -127,7 +138,13 @@ fn propagate_row(
                 }
             }
         }
-        if let Some(c) = commit(problem.vars[j].kind, j, new_lo, new_hi, lo, hi) {
+        if let Some(c) = commit(
+            problem.vars[j].kind,
+            j,
+            (new_lo, new_hi),
+            (lo, hi),
+            min_step,
+        ) {
             changed |= c;
         } else {
             return None;
@@ -150,19 +167,18 @@ fn residual(total: f64, n_inf: usize, own: f64) -> Option<f64> {
 fn commit(
     kind: VarKind,
     j: usize,
-    new_lo: f64,
-    new_hi: f64,
-    lo: &mut [f64],
-    hi: &mut [f64],
+    (new_lo, new_hi): (f64, f64),
+    (lo, hi): (&mut [f64], &mut [f64]),
+    min_step: f64,
 ) -> Option<bool> {
     let mut changed = false;
     if kind == VarKind::Continuous {
         let scale = 1.0 + lo[j].abs().min(hi[j].abs()).min(1e6);
-        if new_lo > lo[j] + MIN_STEP * scale && !is_inf(new_lo) {
+        if new_lo > lo[j] + min_step * scale && !is_inf(new_lo) {
             lo[j] = new_lo;
             changed = true;
         }
-        if new_hi < hi[j] - MIN_STEP * scale && !is_inf(new_hi) {
+        if new_hi < hi[j] - min_step * scale && !is_inf(new_hi) {
             hi[j] = new_hi;
             changed = true;
         }

@@ -2,6 +2,7 @@
 
 use super::super::clock::Clock;
 use super::super::model::{MilpProblem, VarKind};
+use super::super::presolve::{presolve, Presolved};
 use super::super::propagate::propagate;
 use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
 use super::pseudocost::PseudoCosts;
@@ -53,8 +54,28 @@ impl Ord for Node {
 
 /// Solve a validated problem with validated settings.
 pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>) -> MilpSolution {
+    let clock = Clock::start();
     let p = problem.normalized();
+    let p = if s.presolve_passes > 0 {
+        match presolve(&p, s.presolve_passes) {
+            Presolved::Problem(q) => q,
+            Presolved::Infeasible => {
+                return MilpSolution {
+                    status: SolveStatus::Infeasible,
+                    x: None,
+                    objective: None,
+                    best_bound: f64::INFINITY,
+                    nodes: 0,
+                    time_ms: clock.millis(),
+                    lp_count: 0,
+                }
+            }
+        }
+    } else {
+        p
+    };
     let mut search = Search::new(&p, s);
+    search.clock = clock;
     if let Some(x) = start {
         search.offer_start(x);
     }

@@ -1,0 +1,64 @@
+//! MILP benchmark: our branch and bound on the synthetic avoid/reach MILP (and any
+//! `*.mps` in `tests/fixtures/mps/bench/`), writing the problems as MPS to
+//! `target/milp-bench/` and our times to `target/milp-bench/riskstl.json` for
+//! `scripts/bench-highs.py` (HiGHS on the same files, with the ratio).
+//!
+//! Run: `cargo bench --bench milp` (release). Short: each problem is solved 3 times.
+
+use riskstl::milp::clock::Clock;
+use riskstl::milp::mps::write_mps;
+use riskstl::milp::synthetic::avoid_reach;
+use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver};
+use std::fmt::Write as _;
+
+fn main() {
+    let out = std::path::Path::new("target/milp-bench");
+    let _ = std::fs::create_dir_all(out);
+    let mut problems: Vec<(String, MilpProblem)> = Vec::new();
+    for (agents, steps) in [(1, 10), (1, 16), (2, 16)] {
+        let p = avoid_reach(agents, steps);
+        problems.push((p.name.clone(), p));
+    }
+    let solver = BranchAndBound::new(BnbSettings {
+        time_limit: 20.0,
+        ..BnbSettings::default()
+    });
+    let mut json = String::from("{");
+    for (i, (name, p)) in problems.iter().enumerate() {
+        let _ = std::fs::write(out.join(format!("{name}.mps")), write_mps(p));
+        let mut best = f64::INFINITY;
+        let mut last = None;
+        let repeats = if p.n_integer() > 150 { 1 } else { 3 };
+        for _ in 0..repeats {
+            let c = Clock::start();
+            let sol = solver.solve(p, None).expect("valid benchmark problem");
+            best = best.min(c.seconds());
+            last = Some(sol);
+        }
+        let Some(sol) = last else { continue };
+        println!(
+            "{name}: cols {} rows {} int {}  {:?} obj {:?} bound {:.6} nodes {} lps {}  best: {:.4} s",
+            p.vars.len(),
+            p.rows.len(),
+            p.n_integer(),
+            sol.status,
+            sol.objective,
+            sol.best_bound,
+            sol.nodes,
+            sol.lp_count,
+            best
+        );
+        let sep = if i == 0 { "" } else { "," };
+        let _ = write!(
+            json,
+            "{sep}\"{name}\":{{\"seconds\":{best},\"objective\":{},\"nodes\":{}}}",
+            sol.objective
+                .unwrap_or(f64::NAN)
+                .to_string()
+                .replace("NaN", "null"),
+            sol.nodes
+        );
+    }
+    json.push('}');
+    let _ = std::fs::write(out.join("riskstl.json"), json);
+}
