@@ -15,7 +15,7 @@ fn main() {
     let out = std::path::Path::new("target/milp-bench");
     let _ = std::fs::create_dir_all(out);
     let mut problems: Vec<(String, MilpProblem)> = Vec::new();
-    for (agents, steps) in [(1, 10), (1, 16), (2, 16)] {
+    for (agents, steps) in [(1, 12), (1, 16), (2, 16)] {
         let p = avoid_reach(agents, steps);
         problems.push((p.name.clone(), p));
     }
@@ -60,5 +60,59 @@ fn main() {
         );
     }
     json.push('}');
+    ablation(&problems[1].1);
     let _ = std::fs::write(out.join("riskstl.json"), json);
+}
+
+/// Node/LP counts of setting variants on one problem (counts are machine independent).
+fn ablation(p: &MilpProblem) {
+    let base = BnbSettings {
+        time_limit: 20.0,
+        ..BnbSettings::default()
+    };
+    let variants: Vec<(&str, BnbSettings)> = vec![
+        ("default", base.clone()),
+        (
+            "no strong branching",
+            BnbSettings {
+                strong_candidates: 0,
+                ..base.clone()
+            },
+        ),
+        (
+            "strong 8, reliability 2",
+            BnbSettings {
+                strong_candidates: 8,
+                reliability: 2,
+                ..base.clone()
+            },
+        ),
+        (
+            "no presolve",
+            BnbSettings {
+                presolve_passes: 0,
+                ..base.clone()
+            },
+        ),
+        (
+            "lp_tol 1e-6",
+            BnbSettings {
+                lp_tol: 1e-6,
+                ..base.clone()
+            },
+        ),
+    ];
+    for (name, s) in variants {
+        let c = Clock::start();
+        let sol = BranchAndBound::new(s).solve(p, None).expect("valid");
+        println!(
+            "  {}: {name:<24} {:?} obj {:?} nodes {} lps {} {:.3} s",
+            p.name,
+            sol.status,
+            sol.objective,
+            sol.nodes,
+            sol.lp_count,
+            c.seconds()
+        );
+    }
 }

@@ -21,6 +21,7 @@
 mod heuristics;
 mod pseudocost;
 mod search;
+mod strong;
 
 use super::model::{MilpError, MilpProblem};
 use serde::{Deserialize, Serialize};
@@ -65,6 +66,11 @@ pub struct BnbSettings {
     pub heuristic_frequency: usize,
     /// Maximum LPs of one dive (0 disables diving).
     pub dive_lps: usize,
+    /// Strong-branching evaluations per node (0: pure pseudo-cost branching).
+    pub strong_candidates: usize,
+    /// Pseudo-cost observations per direction after which a variable is no longer
+    /// strong-branched.
+    pub reliability: u32,
     /// Interior-point iteration limit of one relaxation.
     pub lp_max_iter: u32,
     /// Gap and feasibility tolerance of the relaxations.
@@ -84,6 +90,8 @@ impl Default for BnbSettings {
             propagation_passes: 5,
             heuristic_frequency: 0,
             dive_lps: 20,
+            strong_candidates: 4,
+            reliability: 1,
             lp_max_iter: 100,
             lp_tol: 1e-8,
         }

@@ -15,8 +15,6 @@ pub struct PseudoCosts {
     up_n: Vec<u32>,
 }
 
-const EPS: f64 = 1e-6;
-
 impl PseudoCosts {
     /// No observations for `n` integer variables.
     pub fn new(n: usize) -> Self {
@@ -42,6 +40,11 @@ impl PseudoCosts {
             self.down_sum[i] += per_unit;
             self.down_n[i] += 1;
         }
+    }
+
+    /// Observations of position `i` (the smaller of the two directions).
+    pub fn reliability(&self, i: usize) -> u32 {
+        self.down_n[i].min(self.up_n[i])
     }
 
     fn averages(&self) -> (f64, f64) {
@@ -81,19 +84,5 @@ impl PseudoCosts {
             au
         };
         (f * d, (1.0 - f) * u)
-    }
-
-    /// The best candidate among `(position, fractional part)`; ties go to the first.
-    pub fn select(&self, candidates: &[(usize, f64)]) -> Option<(usize, f64)> {
-        let (ad, au) = self.averages();
-        let mut best: Option<(usize, f64, f64)> = None;
-        for &(i, f) in candidates {
-            let (d, u) = self.estimate_with(i, f, ad, au);
-            let score = d.max(EPS) * u.max(EPS);
-            if best.is_none_or(|b| score > b.2) {
-                best = Some((i, f, score));
-            }
-        }
-        best.map(|b| (b.0, b.1))
     }
 }

@@ -6,6 +6,7 @@ use super::super::presolve::{presolve, Presolved};
 use super::super::propagate::propagate;
 use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
 use super::pseudocost::PseudoCosts;
+use super::strong::ChildEval;
 use super::{BnbSettings, MilpSolution, SolveStatus};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -21,13 +22,15 @@ struct Branch {
 
 /// An open node: bounds of the integer variables (by position) and the parent's bound.
 #[derive(Clone, Debug)]
-struct Node {
+pub(super) struct Node {
     id: usize,
-    depth: usize,
-    bound: f64,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
+    pub(super) depth: usize,
+    pub(super) bound: f64,
+    pub(super) lo: Vec<f64>,
+    pub(super) hi: Vec<f64>,
     branch: Option<Branch>,
+    /// Relaxation already solved by strong branching: (x, bound).
+    pub(super) cached: Option<(Vec<f64>, f64)>,
 }
 
 impl PartialEq for Node {
@@ -123,7 +126,7 @@ pub(super) struct Search<'a> {
     pub(super) clock: Clock,
     pub(super) incumbent: Option<(Vec<f64>, f64)>,
     heap: BinaryHeap<Node>,
-    pc: PseudoCosts,
+    pub(super) pc: PseudoCosts,
     pub(super) nodes: usize,
     pub(super) lp_count: usize,
     next_id: usize,
@@ -217,7 +220,7 @@ impl<'a> Search<'a> {
     }
 
     /// Full variable bounds of a node (continuous from the root).
-    fn full_bounds(&self, node: &Node) -> (Vec<f64>, Vec<f64>) {
+    pub(super) fn full_bounds(&self, node: &Node) -> (Vec<f64>, Vec<f64>) {
         let mut lo = self.root_lo.clone();
         let mut hi = self.root_hi.clone();
         for (k, &j) in self.ints.iter().enumerate() {
@@ -252,6 +255,7 @@ impl<'a> Search<'a> {
             lo,
             hi,
             branch,
+            cached: None,
         }
     }
 
@@ -343,15 +347,12 @@ impl<'a> Search<'a> {
     /// Propagate, solve the relaxation, update the incumbent, return children
     /// `(node, is_plunge_candidate)`.
     fn process(&mut self, mut node: Node) -> Vec<(Node, bool)> {
-        let (mut lo, mut hi) = self.full_bounds(&node);
-        if self.s.propagation_passes > 0
-            && !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes)
-        {
-            return Vec::new();
+        if let Some((x, bound)) = node.cached.take() {
+            let (lo, hi) = self.full_bounds(&node);
+            return self.after_lp(node, x, bound, &lo, &hi);
         }
-        for (k, &j) in self.ints.iter().enumerate() {
-            node.lo[k] = lo[j];
-            node.hi[k] = hi[j];
+        if !self.propagate_node(&mut node) {
+            return Vec::new();
         }
         let (lo, hi) = self.full_bounds(&node);
         let (x, bound) = match self.lp(&lo, &hi) {
@@ -366,12 +367,40 @@ impl<'a> Search<'a> {
         if let Some(b) = node.branch {
             self.pc.record(b.pos, b.up, b.dist, bound - b.parent_bound);
         }
+        self.after_lp(node, x, bound, &lo, &hi)
+    }
+
+    /// Propagate the node's bounds in place; `false` if infeasible.
+    pub(super) fn propagate_node(&self, node: &mut Node) -> bool {
+        if self.s.propagation_passes == 0 {
+            return true;
+        }
+        let (mut lo, mut hi) = self.full_bounds(node);
+        if !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes) {
+            return false;
+        }
+        for (k, &j) in self.ints.iter().enumerate() {
+            node.lo[k] = lo[j];
+            node.hi[k] = hi[j];
+        }
+        true
+    }
+
+    /// Incumbent update, heuristics and branching after the node's relaxation.
+    fn after_lp(
+        &mut self,
+        mut node: Node,
+        x: Vec<f64>,
+        bound: f64,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Vec<(Node, bool)> {
         if bound >= self.cutoff() {
             return Vec::new();
         }
         let frac = self.fractional(&x);
         if frac.is_empty() {
-            if !self.offer(&x) && !self.fix_and_solve(&x, &lo, &hi) {
+            if !self.offer(&x) && !self.fix_and_solve(&x, lo, hi) {
                 let mut n = node;
                 n.bound = bound;
                 return self.blind_branch(n);
@@ -381,7 +410,7 @@ impl<'a> Search<'a> {
         self.offer(&x);
         let freq = self.s.heuristic_frequency;
         if node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)) {
-            self.heuristics(&x, &lo, &hi);
+            self.heuristics(&x, lo, hi);
             if bound >= self.cutoff() {
                 return Vec::new();
             }
@@ -402,39 +431,60 @@ impl<'a> Search<'a> {
         out
     }
 
-    /// Two children on the chosen variable; the plunge goes to the cheaper side.
+    /// Two children on the chosen variable (see `strong.rs`); the plunge goes to the
+    /// cheaper side.
     fn branch(&mut self, node: Node, frac: &[(usize, f64)], x: &[f64]) -> Vec<(Node, bool)> {
-        let Some((k, f)) = self.pc.select(frac) else {
+        let Some(choice) = self.choose(&node, frac, x) else {
             return Vec::new();
         };
+        let (k, f) = (choice.pos, choice.frac);
         let v = x[self.ints[k]];
-        let (gd, gu) = self.pc.estimate(k, f);
-        let prefer_up = gu < gd || (gu == gd && f >= 0.5);
-        let mut down_hi = node.hi.clone();
-        down_hi[k] = v.floor();
-        let mut up_lo = node.lo.clone();
-        up_lo[k] = v.floor() + 1.0;
-        let bd = Branch {
-            pos: k,
-            up: false,
-            dist: f,
-            parent_bound: node.bound,
+        let mut out = Vec::with_capacity(2);
+        for (up, eval) in [(false, choice.down), (true, choice.up)] {
+            let mut lo = node.lo.clone();
+            let mut hi = node.hi.clone();
+            if up {
+                lo[k] = v.floor() + 1.0;
+            } else {
+                hi[k] = v.floor();
+            }
+            let child = match eval {
+                ChildEval::Pruned => continue,
+                ChildEval::Solved { lo, hi, x, bound } => {
+                    let mut c = self.make_node(node.depth + 1, bound, lo, hi, None);
+                    c.cached = Some((x, bound));
+                    c
+                }
+                ChildEval::Unknown => {
+                    let b = Branch {
+                        pos: k,
+                        up,
+                        dist: if up { 1.0 - f } else { f },
+                        parent_bound: node.bound,
+                    };
+                    self.make_node(node.depth + 1, node.bound, lo, hi, Some(b))
+                }
+            };
+            out.push(child);
+        }
+        let prefer_up = if let [d, u] = out.as_slice() {
+            if d.cached.is_some() && u.cached.is_some() {
+                u.bound < d.bound
+            } else {
+                let (gd, gu) = self.pc.estimate(k, f);
+                gu < gd || (gu == gd && f >= 0.5)
+            }
+        } else {
+            true
         };
-        let bu = Branch {
-            pos: k,
-            up: true,
-            dist: 1.0 - f,
-            parent_bound: node.bound,
-        };
-        let down = self.make_node(
-            node.depth + 1,
-            node.bound,
-            node.lo.clone(),
-            down_hi,
-            Some(bd),
-        );
-        let up = self.make_node(node.depth + 1, node.bound, up_lo, node.hi, Some(bu));
-        vec![(down, !prefer_up), (up, prefer_up)]
+        let n = out.len();
+        out.into_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let is_up = c.lo[k] > node.lo[k];
+                (c, n == 1 || (i < 2 && is_up == prefer_up))
+            })
+            .collect()
     }
 
     /// Branch without LP information on the first unfixed integer variable (after a

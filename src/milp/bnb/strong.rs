@@ -1,0 +1,140 @@
+//! Branching-variable choice: pseudo-costs, with strong branching on unreliable
+//! candidates (reliability branching, Achterberg, Koch & Martin 2005).
+//!
+//! Candidates are ranked by their pseudo-cost score. Up to `strong_candidates` of them
+//! whose pseudo-costs have fewer than `reliability` observations per direction are
+//! evaluated exactly: both children are propagated and their relaxations solved. The
+//! gains update the pseudo-costs, a child that is infeasible or reaches the cutoff is
+//! pruned (a candidate with one pruned child is taken at once: the node then has a single
+//! child), and the solved children keep their relaxation so it is not solved again.
+
+use super::super::relax::LpOutcome;
+use super::search::{Node, Search};
+
+/// What is known about a child before it is processed.
+#[derive(Clone, Debug)]
+pub(super) enum ChildEval {
+    /// Not evaluated.
+    Unknown,
+    /// Infeasible or no better than the incumbent.
+    Pruned,
+    /// Relaxation solved: the child's propagated integer bounds, point and bound.
+    Solved {
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        x: Vec<f64>,
+        bound: f64,
+    },
+}
+
+/// The chosen variable (integer position), its fractional part and what is known of the
+/// two children.
+pub(super) struct Choice {
+    pub(super) pos: usize,
+    pub(super) frac: f64,
+    pub(super) down: ChildEval,
+    pub(super) up: ChildEval,
+}
+
+const EPS: f64 = 1e-6;
+/// Gain used for a pruned child in the product score.
+const PRUNED_GAIN: f64 = 1e12;
+
+impl Search<'_> {
+    /// Choose the branching variable; `None` proves the node infeasible.
+    pub(super) fn choose(
+        &mut self,
+        node: &Node,
+        frac: &[(usize, f64)],
+        x: &[f64],
+    ) -> Option<Choice> {
+        let mut ranked: Vec<(usize, f64, f64)> = frac
+            .iter()
+            .map(|&(k, f)| {
+                let (d, u) = self.pc.estimate(k, f);
+                (k, f, d.max(EPS) * u.max(EPS))
+            })
+            .collect();
+        ranked.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+        let mut best: Option<(Choice, f64)> = None;
+        let mut strong_left = self.s.strong_candidates;
+        for &(k, f, est) in &ranked {
+            if strong_left == 0 || self.pc.reliability(k) >= self.s.reliability {
+                if best.as_ref().is_none_or(|b| est > b.1) {
+                    let c = Choice {
+                        pos: k,
+                        frac: f,
+                        down: ChildEval::Unknown,
+                        up: ChildEval::Unknown,
+                    };
+                    best = Some((c, est));
+                }
+                continue;
+            }
+            strong_left -= 1;
+            let v = x[self.ints[k]];
+            let down = self.eval_child(node, k, false, v);
+            let up = self.eval_child(node, k, true, v);
+            let gain = |e: &ChildEval, dist: f64, est: f64| match e {
+                ChildEval::Pruned => PRUNED_GAIN,
+                ChildEval::Solved { bound, .. } => (bound - node.bound).max(0.0),
+                ChildEval::Unknown => est * dist,
+            };
+            let (ed, eu) = self.pc.estimate(k, f);
+            let (gd, gu) = (gain(&down, 1.0, ed), gain(&up, 1.0, eu));
+            let one_pruned = matches!(down, ChildEval::Pruned) || matches!(up, ChildEval::Pruned);
+            if matches!(down, ChildEval::Pruned) && matches!(up, ChildEval::Pruned) {
+                return None;
+            }
+            let score = gd.max(EPS) * gu.max(EPS);
+            let c = Choice {
+                pos: k,
+                frac: f,
+                down,
+                up,
+            };
+            if one_pruned {
+                return Some(c);
+            }
+            if best.as_ref().is_none_or(|b| score > b.1) {
+                best = Some((c, score));
+            }
+        }
+        best.map(|b| b.0)
+    }
+
+    /// Propagate and solve one child of `node`: position `k` (LP value `v`) down or up.
+    fn eval_child(&mut self, node: &Node, k: usize, up: bool, v: f64) -> ChildEval {
+        let f = v - v.floor();
+        let mut child = node.clone();
+        child.cached = None;
+        if up {
+            child.lo[k] = v.floor() + 1.0;
+        } else {
+            child.hi[k] = v.floor();
+        }
+        if child.lo[k] > child.hi[k] || !self.propagate_node(&mut child) {
+            return ChildEval::Pruned;
+        }
+        let dist = if up { 1.0 - f } else { f };
+        let (lo, hi) = self.full_bounds(&child);
+        match self.lp(&lo, &hi) {
+            LpOutcome::Infeasible => ChildEval::Pruned,
+            LpOutcome::Optimal { x, bound, .. } => {
+                let bound = bound.max(node.bound);
+                self.pc.record(k, up, dist, bound - node.bound);
+                if bound >= self.cutoff() {
+                    return ChildEval::Pruned;
+                }
+                self.offer(&x);
+                ChildEval::Solved {
+                    lo: child.lo,
+                    hi: child.hi,
+                    x,
+                    bound,
+                }
+            }
+            _ => ChildEval::Unknown,
+        }
+    }
+}
