@@ -71,6 +71,13 @@ fn ablation(p: &MilpProblem) {
         ..BnbSettings::default()
     };
     let variants: Vec<(&str, BnbSettings)> = vec![
+        (
+            "root only",
+            BnbSettings {
+                node_limit: 1,
+                ..base.clone()
+            },
+        ),
         ("default", base.clone()),
         (
             "no strong branching",
@@ -106,10 +113,11 @@ fn ablation(p: &MilpProblem) {
         let c = Clock::start();
         let sol = BranchAndBound::new(s).solve(p, None).expect("valid");
         println!(
-            "  {}: {name:<24} {:?} obj {:?} nodes {} lps {} {:.3} s",
+            "  {}: {name:<24} {:?} obj {:?} bound {:.4} nodes {} lps {} {:.3} s",
             p.name,
             sol.status,
             sol.objective,
+            sol.best_bound,
             sol.nodes,
             sol.lp_count,
             c.seconds()

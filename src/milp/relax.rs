@@ -15,7 +15,7 @@
 //! point and a bound; (almost) primal infeasible is `Infeasible`, (almost) dual infeasible
 //! is `Unbounded`, anything else is `Failed` — never a bogus optimum.
 
-use super::model::MilpProblem;
+use super::model::{MilpProblem, VarKind};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
@@ -202,6 +202,50 @@ fn rows(p: &MilpProblem, cols: &Columns, lo: &[f64], hi: &[f64]) -> Option<Rows>
         }
     }
     Some(out)
+}
+
+/// Big-M coefficient tightening of a `<=` row over the node box (see
+/// [`super::presolve`]): shrink each binary's coefficient until the row is tight for the
+/// binary's non-binding value. Returns the new right-hand side.
+fn tighten_binaries(
+    p: &MilpProblem,
+    cols: &Columns,
+    lo: &[f64],
+    hi: &[f64],
+    coeffs: &mut [(usize, f64)],
+    mut b: f64,
+) -> f64 {
+    let mut u = 0.0;
+    for &(k, a) in coeffs.iter() {
+        let j = cols.var[k];
+        u += if a > 0.0 { a * hi[j] } else { a * lo[j] };
+    }
+    if !u.is_finite() || is_inf(u) {
+        return b;
+    }
+    for c in coeffs.iter_mut() {
+        let j = cols.var[c.0];
+        if p.vars[j].kind == VarKind::Continuous || lo[j] != 0.0 || hi[j] != 1.0 {
+            continue;
+        }
+        let a = c.1;
+        let margin = 1e-9 * (1.0 + b.abs());
+        if a > 0.0 {
+            let rest = u - a;
+            let d = b - rest - margin;
+            if d > 0.0 && a - d >= 0.0 {
+                c.1 = a - d;
+                b -= d;
+                u -= d;
+            }
+        } else if a < 0.0 {
+            let d = b - a - u - margin;
+            if d > 0.0 && a + d <= 0.0 {
+                c.1 = a + d;
+            }
+        }
+    }
+    b
 }
 
 /// Column-compressed matrix from (row, col, value) triplets (duplicates summed).

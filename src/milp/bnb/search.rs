@@ -351,10 +351,9 @@ impl<'a> Search<'a> {
             let (lo, hi) = self.full_bounds(&node);
             return self.after_lp(node, x, bound, &lo, &hi);
         }
-        if !self.propagate_node(&mut node) {
+        let Some((lo, hi)) = self.propagate_node(&mut node) else {
             return Vec::new();
-        }
-        let (lo, hi) = self.full_bounds(&node);
+        };
         let (x, bound) = match self.lp(&lo, &hi) {
             LpOutcome::Infeasible => return Vec::new(),
             LpOutcome::Optimal { x, bound, .. } => (x, bound.max(node.bound)),
@@ -370,20 +369,32 @@ impl<'a> Search<'a> {
         self.after_lp(node, x, bound, &lo, &hi)
     }
 
-    /// Propagate the node's bounds in place; `false` if infeasible.
-    pub(super) fn propagate_node(&self, node: &mut Node) -> bool {
-        if self.s.propagation_passes == 0 {
-            return true;
-        }
+    /// Propagate the node's bounds (integer bounds stored in the node); returns the full
+    /// box for the relaxation (continuous bounds padded outwards), `None` if infeasible.
+    pub(super) fn propagate_node(&self, node: &mut Node) -> Option<(Vec<f64>, Vec<f64>)> {
         let (mut lo, mut hi) = self.full_bounds(node);
+        if self.s.propagation_passes == 0 {
+            return Some((lo, hi));
+        }
         if !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes) {
-            return false;
+            return None;
         }
         for (k, &j) in self.ints.iter().enumerate() {
             node.lo[k] = lo[j];
             node.hi[k] = hi[j];
         }
-        true
+        let pad = |b: f64| 1e-7 * (1.0 + b.abs());
+        for j in 0..lo.len() {
+            if self.p.vars[j].kind == VarKind::Continuous {
+                if lo[j] > self.root_lo[j] {
+                    lo[j] = (lo[j] - pad(lo[j])).max(self.root_lo[j]);
+                }
+                if hi[j] < self.root_hi[j] {
+                    hi[j] = (hi[j] + pad(hi[j])).min(self.root_hi[j]);
+                }
+            }
+        }
+        Some((lo, hi))
     }
 
     /// Incumbent update, heuristics and branching after the node's relaxation.

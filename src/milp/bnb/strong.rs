@@ -113,11 +113,13 @@ impl Search<'_> {
         } else {
             child.hi[k] = v.floor();
         }
-        if child.lo[k] > child.hi[k] || !self.propagate_node(&mut child) {
+        if child.lo[k] > child.hi[k] {
             return ChildEval::Pruned;
         }
+        let Some((lo, hi)) = self.propagate_node(&mut child) else {
+            return ChildEval::Pruned;
+        };
         let dist = if up { 1.0 - f } else { f };
-        let (lo, hi) = self.full_bounds(&child);
         match self.lp(&lo, &hi) {
             LpOutcome::Infeasible => ChildEval::Pruned,
             LpOutcome::Optimal { x, bound, .. } => {
