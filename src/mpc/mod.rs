@@ -1,1 +1,66 @@
-//! (SKELETON) to be implemented.
+//! The receding-horizon controller of eq. mpc_prob (Section IV).
+//!
+//! At control step `t` the observed states `x_0..x_t` are fixed (the past), the whole
+//! formula is encoded over its full length `0..=N`, `N = max(len φ, t + horizon)`
+//! (BluSTL's closed-loop set-up), the plan `u_t..u_{N−1}` minimising
+//! `Σ‖u‖₁ + goal distance` is found by branch and bound, and only `u_t` is applied.
+//!
+//! * **Nominal** (Type 1): the formula as written on the nominal control model.
+//! * **Tightened** (Type 2): every predicate at absolute step τ > t carries the Lemma 1
+//!   margin `Δ‖Σ^{1/2} Lᵀ a‖` of the (τ − t)-step prediction error of the control model
+//!   (`risk::tighten` with `t0 = t`, saturated after the configured prediction time), so
+//!   the deterministic plan satisfies the risk constraint of Theorem 1 / Corollary 1.
+//!
+//! Each solve is warm-started from the previous plan shifted by one step (its inputs
+//! re-simulated from the observed state). A step whose problem cannot be built, is
+//! infeasible, or stops at a limit without an incumbent falls back to the remainder of
+//! the last feasible plan (its input for step `t`), or to zero input when no plan covers
+//! `t`; fallbacks are counted and never abort the run.
+
+pub mod controller;
+pub mod problem;
+
+pub use controller::{Fallback, MpcController, Plan, StepRecord};
+pub use problem::{build_step_problem, step_problem};
+
+use serde::{Deserialize, Serialize};
+
+/// Which controller: Type 1 or Type 2 of the paper's experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// Deterministic MPC on the nominal model (Type 1).
+    Nominal,
+    /// Risk-tightened MPC (Type 2).
+    Tightened,
+}
+
+impl ControllerKind {
+    /// `"nominal"` or `"tightened"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerKind::Nominal => "nominal",
+            ControllerKind::Tightened => "tightened",
+        }
+    }
+}
+
+/// Why a control step could not be planned, or a step problem not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MpcError {
+    /// Tightening failed.
+    #[error(transparent)]
+    Risk(#[from] crate::risk::RiskError),
+    /// Encoding or solving failed.
+    #[error(transparent)]
+    Milp(#[from] crate::milp::MilpError),
+    /// A step outside the run.
+    #[error("control step {step} is outside the run (0..{steps})")]
+    StepOutOfRange {
+        /// Requested step.
+        step: usize,
+        /// Control steps per run.
+        steps: usize,
+    },
+}

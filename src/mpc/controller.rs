@@ -1,0 +1,210 @@
+//! [`MpcController`]: one solve per control step, warm start, fallback.
+
+use super::problem::{build_step_problem, plan_end};
+use super::ControllerKind;
+use crate::milp::encode::StlMilp;
+use crate::milp::{BranchAndBound, MilpSolver, SolveStatus};
+use crate::scenario::Prepared;
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+/// Rows of states or inputs, one per step.
+type States = Vec<Vec<f64>>;
+
+/// A plan made at step `t0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The step it was made at.
+    pub t0: usize,
+    /// Planned states of absolute steps `0..=end` (the past as observed).
+    pub states: Vec<Vec<f64>>,
+    /// Planned inputs of steps `t0..end`.
+    pub inputs: Vec<Vec<f64>>,
+}
+
+/// What a step used when no new plan was available.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Fallback {
+    /// The input of the last feasible plan for this step.
+    PreviousPlan,
+    /// Zero input (no plan covers this step).
+    ZeroInput,
+}
+
+/// The record of one control step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// Control step.
+    pub t: usize,
+    /// How the solve ended (`None`: the problem could not be built or solved at all).
+    pub status: Option<SolveStatus>,
+    /// The error, when the problem could not be built or solved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The fallback used, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<Fallback>,
+    /// Solver wall time in milliseconds (0 when no solve ran).
+    pub solve_ms: f64,
+    /// Branch-and-bound nodes.
+    pub nodes: usize,
+    /// Whether a warm start was offered to the solver.
+    pub warm_start: bool,
+    /// The applied input.
+    pub input: Vec<f64>,
+}
+
+/// The receding-horizon controller of one run.
+pub struct MpcController<'a> {
+    prepared: &'a Prepared,
+    kind: ControllerKind,
+    solver: BranchAndBound,
+    plan: Option<Plan>,
+}
+
+impl<'a> MpcController<'a> {
+    /// A controller of the given kind.
+    pub fn new(prepared: &'a Prepared, kind: ControllerKind) -> Self {
+        MpcController {
+            prepared,
+            kind,
+            solver: BranchAndBound::new(prepared.solver.clone()),
+            plan: None,
+        }
+    }
+
+    /// The last feasible plan.
+    pub fn plan(&self) -> Option<&Plan> {
+        self.plan.as_ref()
+    }
+
+    /// Plan at step `t` from the observed states `past` (`past.len() == t + 1`) and
+    /// return the record with the input to apply. Never fails: see the module docs.
+    pub fn step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
+        let milp = match build_step_problem(self.prepared, self.kind, t, past) {
+            Ok(m) => m,
+            Err(e) => return self.fallback(t, None, Some(e.to_string()), 0.0, 0, false),
+        };
+        let start = self.warm_start(&milp, t, past);
+        let warm = start.is_some();
+        let sol = match self.solver.solve(&milp.problem, start.as_deref()) {
+            Ok(s) => s,
+            Err(e) => return self.fallback(t, None, Some(e.to_string()), 0.0, 0, warm),
+        };
+        let usable = matches!(sol.status, SolveStatus::Optimal | SolveStatus::LimitReached);
+        match (usable, sol.x.as_deref().and_then(|x| extract(&milp, x, t))) {
+            (true, Some(plan)) => {
+                let input = self.clamp(plan.inputs.first().cloned().unwrap_or_default());
+                self.plan = Some(plan);
+                StepRecord {
+                    t,
+                    status: Some(sol.status),
+                    error: None,
+                    fallback: None,
+                    solve_ms: sol.time_ms,
+                    nodes: sol.nodes,
+                    warm_start: warm,
+                    input,
+                }
+            }
+            _ => self.fallback(t, Some(sol.status), None, sol.time_ms, sol.nodes, warm),
+        }
+    }
+
+    fn fallback(
+        &self,
+        t: usize,
+        status: Option<SolveStatus>,
+        error: Option<String>,
+        solve_ms: f64,
+        nodes: usize,
+        warm_start: bool,
+    ) -> StepRecord {
+        let m = self.prepared.system.n_inputs();
+        let from_plan = self
+            .plan
+            .as_ref()
+            .and_then(|p| t.checked_sub(p.t0).and_then(|k| p.inputs.get(k)))
+            .filter(|u| u.len() == m);
+        let (input, fallback) = match from_plan {
+            Some(u) => (self.clamp(u.clone()), Fallback::PreviousPlan),
+            None => (vec![0.0; m], Fallback::ZeroInput),
+        };
+        StepRecord {
+            t,
+            status,
+            error,
+            fallback: Some(fallback),
+            solve_ms,
+            nodes,
+            warm_start,
+            input,
+        }
+    }
+
+    /// Clip an input to the input box (solutions may exceed it by the solver tolerance).
+    fn clamp(&self, mut u: Vec<f64>) -> Vec<f64> {
+        for (v, &(lo, hi)) in u.iter_mut().zip(&self.prepared.control_system.input_bounds) {
+            *v = v.clamp(lo, hi);
+        }
+        u
+    }
+
+    /// The previous plan shifted by one step: its remaining inputs (zero beyond its end)
+    /// re-simulated on the control model from the observed state.
+    fn shifted_plan(&self, t: usize, past: &[Vec<f64>]) -> Option<(States, States)> {
+        let plan = self.plan.as_ref()?;
+        let p = self.prepared;
+        let end = plan_end(p, t);
+        let m = p.control_system.n_inputs();
+        let k0 = t.checked_sub(plan.t0)?;
+        let inputs: Vec<Vec<f64>> = (0..end.saturating_sub(t))
+            .map(|k| {
+                plan.inputs
+                    .get(k0 + k)
+                    .cloned()
+                    .unwrap_or_else(|| vec![0.0; m])
+            })
+            .collect();
+        let mut states = past.to_vec();
+        let mut x = DVector::from_vec(past.last()?.clone());
+        let zero = DVector::zeros(x.len());
+        for (k, u) in inputs.iter().enumerate() {
+            x = p
+                .control_system
+                .step(t + k, &x, &DVector::from_vec(u.clone()), &zero);
+            states.push(x.iter().copied().collect());
+        }
+        Some((states, inputs))
+    }
+
+    fn warm_start(&self, milp: &StlMilp, t: usize, past: &[Vec<f64>]) -> Option<Vec<f64>> {
+        let (states, inputs) = self.shifted_plan(t, past)?;
+        encoder_warm_start(milp, &states, &inputs)
+    }
+}
+
+/// The plan in a solution vector (`None` if the vector is too short).
+fn extract(milp: &StlMilp, x: &[f64], t0: usize) -> Option<Plan> {
+    let get = |rows: &[Vec<usize>]| -> Option<Vec<Vec<f64>>> {
+        rows.iter()
+            .map(|r| r.iter().map(|&j| x.get(j).copied()).collect())
+            .collect()
+    };
+    Some(Plan {
+        t0,
+        states: get(&milp.state_vars)?,
+        inputs: get(&milp.input_vars)?,
+    })
+}
+
+/// Bridge to the encoder's warm start (PENDING: `StlMilp::warm_start` lands with the
+/// encoder milestone; until then no warm start is offered).
+fn encoder_warm_start(
+    _milp: &StlMilp,
+    _states: &[Vec<f64>],
+    _inputs: &[Vec<f64>],
+) -> Option<Vec<f64>> {
+    None
+}

@@ -1,0 +1,60 @@
+//! The MILP of one control step.
+
+use super::{ControllerKind, MpcError};
+use crate::milp::encode::{encode, HorizonProblem, StlMilp};
+use crate::risk::tighten;
+use crate::scenario::Prepared;
+use crate::sim::closed_loop::simulate;
+
+/// Last step of the plan made at control step `t`.
+pub fn plan_end(p: &Prepared, t: usize) -> usize {
+    p.steps.max(t + p.plan_steps.unwrap_or(0))
+}
+
+/// Build the program of control step `t` given the observed states of steps `0..=t`.
+///
+/// # Errors
+/// [`MpcError::Risk`] from the tightening or [`MpcError::Milp`] from the encoder.
+pub fn build_step_problem(
+    p: &Prepared,
+    kind: ControllerKind,
+    t: usize,
+    past: &[Vec<f64>],
+) -> Result<StlMilp, MpcError> {
+    let tightened;
+    let mut offset = None;
+    let formula = match (kind, &p.control_disturbance) {
+        (ControllerKind::Tightened, Some(d)) => {
+            tightened = tighten(&p.formula, &p.control_system, d, &p.tightening, t)?;
+            if d.mean.iter().any(|&m| m != 0.0) {
+                offset = Some(d.mean.as_slice());
+            }
+            &tightened.formula
+        }
+        _ => &p.formula,
+    };
+    let hp = HorizonProblem {
+        formula,
+        system: &p.control_system,
+        past,
+        horizon: plan_end(p, t),
+        offset,
+    };
+    Ok(encode(&hp, &p.cost, &p.encode)?)
+}
+
+/// The MILP of control step `t` of run 0 (the closed loop of run 0 is simulated up to
+/// step `t` to obtain the observed past), e.g. for `riskstl milp export`.
+///
+/// # Errors
+/// [`MpcError::StepOutOfRange`] for `t >= len φ`, else as [`build_step_problem`].
+pub fn step_problem(p: &Prepared, kind: ControllerKind, t: usize) -> Result<StlMilp, MpcError> {
+    if t >= p.steps {
+        return Err(MpcError::StepOutOfRange {
+            step: t,
+            steps: p.steps,
+        });
+    }
+    let run = simulate(p, kind, 0, t);
+    build_step_problem(p, kind, t, &run.states)
+}

@@ -1,0 +1,347 @@
+//! Building the stacked system, its disturbance and the 0.2 s control model from a
+//! [`Scenario`](super::Scenario), with every error naming its field path.
+//!
+//! The agents' models are stacked block-diagonally (states of agent 1, then agent 2, ...).
+//! The control model over `n` model steps with the input held is
+//! `A_c = Aⁿ`, `B_c = Σ_{i<n} Aⁱ B` (time-invariant systems), and the aggregated
+//! disturbance `Σ_{i<n} A^{n−1−i} W_i` has mean `Σ Aⁱ W̄` and covariance
+//! `Σ_{i<n} Aⁱ Σ_W (Aⁱ)ᵀ` — the first two moments are all that Lemma 1 needs.
+
+use super::format::{Agent, Distribution, DisturbanceSpec, Dynamics};
+use super::ScenarioError;
+use crate::system::{Disturbance, LinearSystem, NoiseModel};
+use nalgebra::{DMatrix, DVector};
+
+/// An agent's model before stacking.
+pub(crate) struct AgentModel {
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+}
+
+fn err(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::new(field, message)
+}
+
+fn preset_model(dynamics: &Dynamics, dt: f64, field: &str) -> Result<AgentModel, ScenarioError> {
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    match dynamics {
+        Dynamics::DoubleIntegrator2d => {
+            let mut a = DMatrix::identity(4, 4);
+            a[(0, 2)] = dt;
+            a[(1, 3)] = dt;
+            let mut b = DMatrix::zeros(4, 2);
+            b[(0, 0)] = dt * dt / 2.0;
+            b[(1, 1)] = dt * dt / 2.0;
+            b[(2, 0)] = dt;
+            b[(3, 1)] = dt;
+            Ok(AgentModel {
+                states: names(&["x", "y", "vx", "vy"]),
+                inputs: names(&["ax", "ay"]),
+                a,
+                b,
+            })
+        }
+        Dynamics::SingleIntegrator => Ok(AgentModel {
+            states: names(&["x", "y"]),
+            inputs: names(&["vx", "vy"]),
+            a: DMatrix::identity(2, 2),
+            b: DMatrix::identity(2, 2) * dt,
+        }),
+        Dynamics::Matrices(m) => {
+            let n = m.states.len();
+            let k = m.inputs.len();
+            if n == 0 {
+                return Err(err(
+                    format!("{field}.states"),
+                    "at least one state is needed",
+                ));
+            }
+            let a = matrix(&m.a, n, n, &format!("{field}.a"))?;
+            let b = matrix(&m.b, n, k, &format!("{field}.b"))?;
+            Ok(AgentModel {
+                states: m.states.clone(),
+                inputs: m.inputs.clone(),
+                a,
+                b,
+            })
+        }
+    }
+}
+
+/// A row-major matrix of the given shape with finite entries.
+pub(crate) fn matrix(
+    rows: &[Vec<f64>],
+    n: usize,
+    m: usize,
+    field: &str,
+) -> Result<DMatrix<f64>, ScenarioError> {
+    if rows.len() != n {
+        return Err(err(field, format!("has {} rows, expected {n}", rows.len())));
+    }
+    let mut out = DMatrix::zeros(n, m);
+    for (i, row) in rows.iter().enumerate() {
+        if row.len() != m {
+            return Err(err(
+                format!("{field}[{i}]"),
+                format!("has {} entries, expected {m}", row.len()),
+            ));
+        }
+        for (j, &v) in row.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(err(format!("{field}[{i}][{j}]"), "is not a finite number"));
+            }
+            out[(i, j)] = v;
+        }
+    }
+    Ok(out)
+}
+
+fn bounds(
+    given: &Option<Vec<(Option<f64>, Option<f64>)>>,
+    n: usize,
+    field: &str,
+) -> Result<Vec<(f64, f64)>, ScenarioError> {
+    let Some(list) = given else {
+        return Ok(vec![(f64::NEG_INFINITY, f64::INFINITY); n]);
+    };
+    if list.len() != n {
+        return Err(err(
+            field,
+            format!("has {} entries, expected {n}", list.len()),
+        ));
+    }
+    let mut out = Vec::with_capacity(n);
+    for (i, &(lo, hi)) in list.iter().enumerate() {
+        let lo = lo.unwrap_or(f64::NEG_INFINITY);
+        let hi = hi.unwrap_or(f64::INFINITY);
+        if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
+            return Err(err(
+                format!("{field}[{i}]"),
+                format!("[{lo}, {hi}] is not an interval lower <= upper"),
+            ));
+        }
+        out.push((lo, hi));
+    }
+    Ok(out)
+}
+
+/// The stacked system, its initial state and the agents' position indices.
+pub(crate) type Stacked = (LinearSystem, Vec<f64>, Vec<[usize; 2]>);
+
+/// The stacked system at the model step, the initial state and each agent's position
+/// indices (in the stacked state).
+pub(crate) fn stacked_system(agents: &[Agent], dt: f64) -> Result<Stacked, ScenarioError> {
+    if agents.is_empty() {
+        return Err(err("agents", "at least one agent is needed"));
+    }
+    let mut models = Vec::new();
+    let (mut variables, mut inputs) = (Vec::new(), Vec::new());
+    let (mut state_bounds, mut input_bounds) = (Vec::new(), Vec::new());
+    let (mut x0, mut positions) = (Vec::new(), Vec::new());
+    for (i, agent) in agents.iter().enumerate() {
+        let field = format!("agents[{i}]");
+        let model = preset_model(&agent.dynamics, dt, &format!("{field}.dynamics.matrices"))?;
+        let (n, m) = (model.states.len(), model.inputs.len());
+        if agent.initial_state.len() != n {
+            return Err(err(
+                format!("{field}.initial_state"),
+                format!("has {} entries, expected {n}", agent.initial_state.len()),
+            ));
+        }
+        if let Some(j) = agent.initial_state.iter().position(|v| !v.is_finite()) {
+            return Err(err(format!("{field}.initial_state[{j}]"), "is not finite"));
+        }
+        let pos = agent.position.unwrap_or([0, 1]);
+        if pos.iter().any(|&p| p >= n) {
+            return Err(err(
+                format!("{field}.position"),
+                format!("indices must be < {n}"),
+            ));
+        }
+        positions.push([pos[0] + variables.len(), pos[1] + variables.len()]);
+        state_bounds.extend(bounds(
+            &agent.state_bounds,
+            n,
+            &format!("{field}.state_bounds"),
+        )?);
+        input_bounds.extend(bounds(
+            &agent.input_bounds,
+            m,
+            &format!("{field}.input_bounds"),
+        )?);
+        x0.extend_from_slice(&agent.initial_state);
+        for s in &model.states {
+            let name = format!("{s}{}", agent.name);
+            if variables.contains(&name) {
+                return Err(err(
+                    format!("{field}.name"),
+                    format!("state name '{name}' repeats"),
+                ));
+            }
+            variables.push(name);
+        }
+        for s in &model.inputs {
+            let name = format!("{s}{}", agent.name);
+            if inputs.contains(&name) {
+                return Err(err(
+                    format!("{field}.name"),
+                    format!("input name '{name}' repeats"),
+                ));
+            }
+            inputs.push(name);
+        }
+        models.push(model);
+    }
+    let (n, m) = (variables.len(), inputs.len());
+    let (mut a, mut b) = (DMatrix::zeros(n, n), DMatrix::zeros(n, m));
+    let (mut r, mut c) = (0, 0);
+    for model in &models {
+        let (ni, mi) = (model.states.len(), model.inputs.len());
+        a.view_mut((r, r), (ni, ni)).copy_from(&model.a);
+        b.view_mut((r, c), (ni, mi)).copy_from(&model.b);
+        r += ni;
+        c += mi;
+    }
+    let system = LinearSystem {
+        variables,
+        inputs,
+        a: vec![a],
+        b: vec![b],
+        dt,
+        state_bounds,
+        input_bounds,
+    };
+    Ok((system, x0, positions))
+}
+
+/// The disturbance over all stacked states.
+pub(crate) fn disturbance(
+    spec: &DisturbanceSpec,
+    system: &LinearSystem,
+) -> Result<Disturbance, ScenarioError> {
+    let n = system.n_states();
+    let cov =
+        match (&spec.variance, &spec.covariance) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "disturbance",
+                    "give either variance or covariance, not both",
+                ))
+            }
+            (None, None) => return Err(err("disturbance", "variance or covariance is required")),
+            (Some(v), None) => {
+                if !v.is_finite() || *v < 0.0 {
+                    return Err(err("disturbance.variance", "must be a finite number >= 0"));
+                }
+                let mut cov = DMatrix::zeros(n, n);
+                match &spec.states {
+                    None => cov.fill_diagonal(*v),
+                    Some(names) => {
+                        for (k, name) in names.iter().enumerate() {
+                            let i = system.variables.iter().position(|s| s == name).ok_or_else(
+                                || {
+                                    err(
+                                        format!("disturbance.states[{k}]"),
+                                        format!("unknown state '{name}'"),
+                                    )
+                                },
+                            )?;
+                            cov[(i, i)] = *v;
+                        }
+                    }
+                }
+                cov
+            }
+            (None, Some(rows)) => {
+                if spec.states.is_some() {
+                    return Err(err(
+                        "disturbance.states",
+                        "only used together with variance",
+                    ));
+                }
+                let cov = matrix(rows, n, n, "disturbance.covariance")?;
+                check_psd(&cov)?;
+                cov
+            }
+        };
+    let mean = match &spec.mean {
+        None => DVector::zeros(n),
+        Some(m) => {
+            let mm = matrix(std::slice::from_ref(m), 1, n, "disturbance.mean")?;
+            DVector::from_iterator(n, mm.iter().copied())
+        }
+    };
+    let model = match spec.distribution {
+        Distribution::Gaussian => NoiseModel::Gaussian,
+        Distribution::Uniform => NoiseModel::Uniform,
+        Distribution::StudentT { nu } => {
+            if !nu.is_finite() || nu <= 2.0 {
+                return Err(err(
+                    "disturbance.distribution.student-t.nu",
+                    "must be > 2 (finite variance)",
+                ));
+            }
+            NoiseModel::StudentT { nu }
+        }
+    };
+    Ok(Disturbance { mean, cov, model })
+}
+
+fn check_psd(cov: &DMatrix<f64>) -> Result<(), ScenarioError> {
+    let scale = cov.amax().max(1.0);
+    let asym = (cov - cov.transpose()).amax();
+    if asym > 1e-9 * scale {
+        return Err(err("disturbance.covariance", "is not symmetric"));
+    }
+    let eig = cov.clone().symmetric_eigen();
+    let min = eig
+        .eigenvalues
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    if min < -1e-9 * scale {
+        return Err(err(
+            "disturbance.covariance",
+            format!("is not positive semidefinite (eigenvalue {min:e})"),
+        ));
+    }
+    Ok(())
+}
+
+/// The model of `n` steps with the input held (time-invariant systems).
+pub(crate) fn coarsen_system(sys: &LinearSystem, n: usize) -> LinearSystem {
+    let a = sys.a_at(0);
+    let b = sys.b_at(0);
+    let mut power = DMatrix::identity(a.nrows(), a.ncols());
+    let mut bc = DMatrix::zeros(b.nrows(), b.ncols());
+    for _ in 0..n {
+        bc += &power * b;
+        power = a * &power;
+    }
+    LinearSystem {
+        a: vec![power],
+        b: vec![bc],
+        dt: sys.dt * n as f64,
+        ..sys.clone()
+    }
+}
+
+/// Mean and covariance of `Σ_{i<n} Aⁱ W_i` (the disturbance seen by the coarse model).
+pub(crate) fn coarsen_disturbance(sys: &LinearSystem, w: &Disturbance, n: usize) -> Disturbance {
+    let a = sys.a_at(0);
+    let mut power = DMatrix::identity(a.nrows(), a.ncols());
+    let mut mean = DVector::zeros(w.mean.len());
+    let mut cov = DMatrix::zeros(w.cov.nrows(), w.cov.ncols());
+    for _ in 0..n {
+        mean += &power * &w.mean;
+        cov += &power * &w.cov * power.transpose();
+        power = a * &power;
+    }
+    Disturbance {
+        mean,
+        cov,
+        model: w.model.clone(),
+    }
+}
