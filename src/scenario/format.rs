@@ -77,7 +77,7 @@ pub struct Agent {
     pub state_bounds: Option<Vec<(Option<f64>, Option<f64>)>>,
     /// Indices (within this agent's states) of the planar position used by plots
     /// (default `[0, 1]`).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position: Option<[usize; 2]>,
 }
 
