@@ -70,6 +70,7 @@ fn solver() -> BnbSettings {
         abs_gap: 1e-6,
         rel_gap: 1e-4,
         int_tol: 1e-6,
+        ..BnbSettings::default()
     }
 }
 
