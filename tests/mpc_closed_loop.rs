@@ -71,7 +71,10 @@ fn both_controllers_see_the_same_disturbance_sequence() {
                 let u = DVector::from_vec(r.steps[k / p.ratio].input.clone());
                 let x = DVector::from_vec(w[0].clone());
                 let pred = p.system.a_at(k) * x + p.system.b_at(k) * u;
-                (DVector::from_vec(w[1].clone()) - pred).iter().copied().collect()
+                (DVector::from_vec(w[1].clone()) - pred)
+                    .iter()
+                    .copied()
+                    .collect()
             })
             .collect()
     };
@@ -85,9 +88,15 @@ fn both_controllers_see_the_same_disturbance_sequence() {
         // positions are not disturbed in the paper's model
         assert!(wa[0].abs() < 1e-12 && wa[1].abs() < 1e-12);
     }
-    assert!(a.iter().any(|w| w[2].abs() > 1e-6), "velocity noise is present");
+    assert!(
+        a.iter().any(|w| w[2].abs() > 1e-6),
+        "velocity noise is present"
+    );
     let c = noise(&run_closed_loop(&p, ControllerKind::Nominal, 4));
-    assert!(a.iter().zip(&c).any(|(x, y)| (x[2] - y[2]).abs() > 1e-9), "runs differ");
+    assert!(
+        a.iter().zip(&c).any(|(x, y)| (x[2] - y[2]).abs() > 1e-9),
+        "runs differ"
+    );
 }
 
 #[test]

@@ -57,7 +57,11 @@ fn aggregate_counts_hand_made_runs() {
     let template = run_monte_carlo(&p, ControllerKind::Nominal, 0..1, &mut |_| true)
         .expect("one run")
         .remove(0);
-    let g = p.checks.iter().position(|c| c.name == "avoid1").expect("avoid1");
+    let g = p
+        .checks
+        .iter()
+        .position(|c| c.name == "avoid1")
+        .expect("avoid1");
     let units = p.checks[g].units.len();
     // 4 runs: run 0 violates avoid1 at unit 3 and 5, run 1 at unit 3, others nothing
     let mut runs = Vec::new();

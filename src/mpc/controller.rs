@@ -1,6 +1,6 @@
 //! [`MpcController`]: one solve per control step, warm start, fallback.
 
-use super::problem::{build_step_problem, plan_end};
+use super::problem::{build_relaxed_problem, build_step_problem, plan_end};
 use super::ControllerKind;
 use crate::milp::encode::StlMilp;
 use crate::milp::{BranchAndBound, MilpSolver, SolveStatus};
@@ -22,10 +22,12 @@ pub struct Plan {
     pub inputs: Vec<Vec<f64>>,
 }
 
-/// What a step used when no new plan was available.
+/// What a step used when the step's problem had no usable solution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Fallback {
+    /// A plan of the problem with the observed past violations forgiven.
+    RelaxedPast,
     /// The input of the last feasible plan for this step.
     PreviousPlan,
     /// Zero input (no plan covers this step).
@@ -37,7 +39,7 @@ pub enum Fallback {
 pub struct StepRecord {
     /// Control step.
     pub t: usize,
-    /// How the solve ended (`None`: the problem could not be built or solved at all).
+    /// How the (first) solve ended (`None`: the problem could not be built or solved).
     pub status: Option<SolveStatus>,
     /// The error, when the problem could not be built or solved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -53,6 +55,45 @@ pub struct StepRecord {
     pub warm_start: bool,
     /// The applied input.
     pub input: Vec<f64>,
+}
+
+/// A solve that gave no plan.
+struct Failure {
+    status: Option<SolveStatus>,
+    error: Option<String>,
+    solve_ms: f64,
+    nodes: usize,
+    warm_start: bool,
+}
+
+impl Failure {
+    /// Both attempts' effort, the first attempt's status.
+    fn merge(self, second: Failure) -> Failure {
+        Failure {
+            status: self.status,
+            error: self.error.or(second.error),
+            solve_ms: self.solve_ms + second.solve_ms,
+            nodes: self.nodes + second.nodes,
+            warm_start: self.warm_start,
+        }
+    }
+}
+
+enum Attempt {
+    Planned(StepRecord),
+    Failed(Failure),
+}
+
+impl Attempt {
+    fn failed(status: Option<SolveStatus>, error: Option<String>) -> Attempt {
+        Attempt::Failed(Failure {
+            status,
+            error,
+            solve_ms: 0.0,
+            nodes: 0,
+            warm_start: false,
+        })
+    }
 }
 
 /// The receding-horizon controller of one run.
@@ -82,22 +123,45 @@ impl<'a> MpcController<'a> {
     /// Plan at step `t` from the observed states `past` (`past.len() == t + 1`) and
     /// return the record with the input to apply. Never fails: see the module docs.
     pub fn step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
-        let milp = match build_step_problem(self.prepared, self.kind, t, past) {
-            Ok(m) => m,
-            Err(e) => return self.fallback(t, None, Some(e.to_string()), 0.0, 0, false),
+        let first = match build_step_problem(self.prepared, self.kind, t, past) {
+            Ok(milp) => self.solve(&milp, t, past),
+            Err(e) => Attempt::failed(None, Some(e.to_string())),
         };
-        let start = self.warm_start(&milp, t, past);
+        let first = match first {
+            Attempt::Planned(record) => return record,
+            Attempt::Failed(f) => f,
+        };
+        let relaxed = match build_relaxed_problem(self.prepared, self.kind, t, past) {
+            Ok(Some(milp)) => Some(self.solve(&milp, t, past)),
+            _ => None,
+        };
+        match relaxed {
+            Some(Attempt::Planned(mut record)) => {
+                record.fallback = Some(Fallback::RelaxedPast);
+                record.status = first.status;
+                record.solve_ms += first.solve_ms;
+                record.nodes += first.nodes;
+                record
+            }
+            Some(Attempt::Failed(second)) => self.fallback(t, first.merge(second)),
+            None => self.fallback(t, first),
+        }
+    }
+
+    /// One solve; on success the plan is stored.
+    fn solve(&mut self, milp: &StlMilp, t: usize, past: &[Vec<f64>]) -> Attempt {
+        let start = self.warm_start(milp, t, past);
         let warm = start.is_some();
         let sol = match self.solver.solve(&milp.problem, start.as_deref()) {
             Ok(s) => s,
-            Err(e) => return self.fallback(t, None, Some(e.to_string()), 0.0, 0, warm),
+            Err(e) => return Attempt::failed(None, Some(e.to_string())),
         };
         let usable = matches!(sol.status, SolveStatus::Optimal | SolveStatus::LimitReached);
-        match (usable, sol.x.as_deref().and_then(|x| extract(&milp, x, t))) {
+        match (usable, sol.x.as_deref().and_then(|x| extract(milp, x, t))) {
             (true, Some(plan)) => {
                 let input = self.clamp(plan.inputs.first().cloned().unwrap_or_default());
                 self.plan = Some(plan);
-                StepRecord {
+                Attempt::Planned(StepRecord {
                     t,
                     status: Some(sol.status),
                     error: None,
@@ -106,21 +170,19 @@ impl<'a> MpcController<'a> {
                     nodes: sol.nodes,
                     warm_start: warm,
                     input,
-                }
+                })
             }
-            _ => self.fallback(t, Some(sol.status), None, sol.time_ms, sol.nodes, warm),
+            _ => Attempt::Failed(Failure {
+                status: Some(sol.status),
+                error: None,
+                solve_ms: sol.time_ms,
+                nodes: sol.nodes,
+                warm_start: warm,
+            }),
         }
     }
 
-    fn fallback(
-        &self,
-        t: usize,
-        status: Option<SolveStatus>,
-        error: Option<String>,
-        solve_ms: f64,
-        nodes: usize,
-        warm_start: bool,
-    ) -> StepRecord {
+    fn fallback(&self, t: usize, failure: Failure) -> StepRecord {
         let m = self.prepared.system.n_inputs();
         let from_plan = self
             .plan
@@ -133,12 +195,12 @@ impl<'a> MpcController<'a> {
         };
         StepRecord {
             t,
-            status,
-            error,
+            status: failure.status,
+            error: failure.error,
             fallback: Some(fallback),
-            solve_ms,
-            nodes,
-            warm_start,
+            solve_ms: failure.solve_ms,
+            nodes: failure.nodes,
+            warm_start: failure.warm_start,
             input,
         }
     }

@@ -12,16 +12,24 @@
 //!   the deterministic plan satisfies the risk constraint of Theorem 1 / Corollary 1.
 //!
 //! Each solve is warm-started from the previous plan shifted by one step (its inputs
-//! re-simulated from the observed state). A step whose problem cannot be built, is
-//! infeasible, or stops at a limit without an incumbent falls back to the remainder of
-//! the last feasible plan (its input for step `t`), or to zero input when no plan covers
-//! `t`; fallbacks are counted and never abort the run.
+//! re-simulated from the observed state). A step without a usable plan (infeasible,
+//! stopped at a limit without an incumbent, numerical trouble, or a problem that cannot
+//! be built) falls back, in this order, to
+//! 1. the problem with the observed past violations of the required safety parts
+//!    forgiven ([`relax_past`]: once the noise has pushed a fixed past state into the
+//!    obstacle, the rest of the specification is still pursued);
+//! 2. the remainder of the last feasible plan (its input for step `t`);
+//! 3. zero input when no plan covers `t`.
+//!
+//! Every fallback is counted in the run's record; none aborts the run.
 
 pub mod controller;
 pub mod problem;
+pub mod relax;
 
 pub use controller::{Fallback, MpcController, Plan, StepRecord};
-pub use problem::{build_step_problem, step_problem};
+pub use problem::{build_relaxed_problem, build_step_problem, step_problem};
+pub use relax::relax_past;
 
 use serde::{Deserialize, Serialize};
 

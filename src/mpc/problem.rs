@@ -1,5 +1,6 @@
 //! The MILP of one control step.
 
+use super::relax::relax_past;
 use super::{ControllerKind, MpcError};
 use crate::milp::encode::{encode, HorizonProblem, StlMilp};
 use crate::risk::tighten;
@@ -21,6 +22,33 @@ pub fn build_step_problem(
     t: usize,
     past: &[Vec<f64>],
 ) -> Result<StlMilp, MpcError> {
+    build(p, kind, t, past, false)?.ok_or(MpcError::StepOutOfRange {
+        step: t,
+        steps: p.steps,
+    })
+}
+
+/// The problem of step `t` with the observed violations of the past forgiven
+/// ([`relax_past`]); `None` when the past violates nothing.
+///
+/// # Errors
+/// As [`build_step_problem`].
+pub fn build_relaxed_problem(
+    p: &Prepared,
+    kind: ControllerKind,
+    t: usize,
+    past: &[Vec<f64>],
+) -> Result<Option<StlMilp>, MpcError> {
+    build(p, kind, t, past, true)
+}
+
+fn build(
+    p: &Prepared,
+    kind: ControllerKind,
+    t: usize,
+    past: &[Vec<f64>],
+    relaxed: bool,
+) -> Result<Option<StlMilp>, MpcError> {
     let tightened;
     let mut offset = None;
     let formula = match (kind, &p.control_disturbance) {
@@ -33,6 +61,18 @@ pub fn build_step_problem(
         }
         _ => &p.formula,
     };
+    let forgiven;
+    let formula = if relaxed {
+        match relax_past(formula, past, &p.system.variables) {
+            Some(f) => {
+                forgiven = f;
+                &forgiven
+            }
+            None => return Ok(None),
+        }
+    } else {
+        formula
+    };
     let hp = HorizonProblem {
         formula,
         system: &p.control_system,
@@ -40,7 +80,7 @@ pub fn build_step_problem(
         horizon: plan_end(p, t),
         offset,
     };
-    Ok(encode(&hp, &p.cost, &p.encode)?)
+    Ok(Some(encode(&hp, &p.cost, &p.encode)?))
 }
 
 /// The MILP of control step `t` of run 0 (the closed loop of run 0 is simulated up to

@@ -1,0 +1,85 @@
+//! Recovery from an irrecoverable past: forgive the observed violations of the safety
+//! parts of the formula.
+//!
+//! The states of steps `0..=t` are fixed. When the disturbance has already pushed them
+//! into violating a state formula that the conjunctive skeleton (∧, □) requires at a past
+//! step τ ≤ t — the obstacle at step 4, say — every later problem is infeasible, although
+//! the rest of the specification can still be met. The relaxed problem makes exactly those
+//! (state formula, τ) pairs true by shifting the margins of their predicates at step τ
+//! (`margin(τ) = α(x_τ) − 1` for π, `α(x_τ) + 1` for ¬π, so the fixed value is ±1); every
+//! other step and every other part (◇, U, R) is untouched. The formula is in negation
+//! normal form, so its state formulas are ∧/∨ trees of π and ¬π.
+
+use crate::scenario::prepare::map_predicates;
+use crate::stl::{satisfied, Formula, Predicate, Trace};
+
+fn is_state_formula(f: &Formula) -> bool {
+    match f {
+        Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => true,
+        Formula::Not(g) => is_state_formula(g),
+        Formula::And(cs) | Formula::Or(cs) => cs.iter().all(is_state_formula),
+        Formula::Implies(a, b) => is_state_formula(a) && is_state_formula(b),
+        _ => false,
+    }
+}
+
+/// Set the margin in force at step `tau` to `value`, leaving every other step as it was.
+fn set_margin_at(p: &mut Predicate, tau: usize, value: f64) {
+    let n = p.margin.len().max(tau + 2);
+    let mut m: Vec<f64> = (0..n).map(|k| p.margin_at(k)).collect();
+    m[tau] = value;
+    p.margin = m;
+}
+
+fn force_true(f: &mut Formula, tau: usize, x: &[f64]) {
+    let shift_pred = |p: &mut Predicate| {
+        let a = p.alpha(x);
+        set_margin_at(p, tau, a - 1.0);
+    };
+    let shift_not = |p: &mut Predicate| {
+        let a = p.alpha(x);
+        set_margin_at(p, tau, a + 1.0);
+    };
+    match f {
+        Formula::Pred(p) => shift_pred(p),
+        Formula::NotPred(p) => shift_not(p),
+        Formula::And(cs) | Formula::Or(cs) => cs.iter_mut().for_each(|c| force_true(c, tau, x)),
+        _ => map_predicates(f, &shift_pred),
+    }
+}
+
+fn relax(f: &mut Formula, tau: usize, now: usize, trace: &Trace, changed: &mut bool) {
+    match f {
+        Formula::And(cs) => cs
+            .iter_mut()
+            .for_each(|c| relax(c, tau, now, trace, changed)),
+        Formula::Always(i, g) => {
+            let (a, b) = (tau + i.a, (tau + i.b).min(now));
+            for s in a..=b {
+                relax(g, s, now, trace, changed);
+            }
+        }
+        g if is_state_formula(g) => {
+            if tau <= now && tau < trace.len() && !satisfied(g, trace, tau).unwrap_or(true) {
+                let x = trace.row(tau).to_vec();
+                force_true(g, tau, &x);
+                *changed = true;
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The formula with the observed violations at steps `<= now` of its required state
+/// formulas forgiven, or `None` when the past violates none of them.
+pub fn relax_past(formula: &Formula, past: &[Vec<f64>], variables: &[String]) -> Option<Formula> {
+    let now = past.len().checked_sub(1)?;
+    let trace = Trace {
+        variables: variables.to_vec(),
+        data: past.iter().flatten().copied().collect(),
+    };
+    let mut f = formula.clone();
+    let mut changed = false;
+    relax(&mut f, 0, now, &trace, &mut changed);
+    changed.then_some(f)
+}
