@@ -95,6 +95,14 @@ fn validation_errors() {
     // Within tolerance: tiny negative eigenvalue and asymmetry of 1e-12 are accepted.
     let near = mat(2, 2, &[1.0, 1.0 + 1e-12, 1.0, 1.0 - 1e-12]);
     assert!(Disturbance::new(z2.clone(), near, g.clone()).is_ok());
+    // Huge entries: no overflow in the eigenvalue check.
+    let big = mat(2, 2, &[1e300, 0.0, 0.0, 1e300]);
+    assert!(Disturbance::new(z2.clone(), big, g.clone()).is_ok());
+    let big = mat(2, 2, &[1e300, 2e300, 2e300, 1e300]);
+    assert!(matches!(
+        Disturbance::new(z2.clone(), big, g.clone()),
+        Err(SystemError::NotPsd(_))
+    ));
     // nu <= 2 or non-finite.
     for nu in [2.0, 1.5, -1.0, f64::NAN, f64::INFINITY] {
         let r = Disturbance::new(

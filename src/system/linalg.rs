@@ -49,8 +49,16 @@ pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), 
     if n == 0 {
         return Ok(());
     }
-    let sym = (cov + cov.transpose()) * 0.5;
-    let min = SymmetricEigen::new(sym)
+    // Eigenvalues of the symmetric part scaled to entries in [-1, 1] (no overflow), with
+    // a bounded iteration count (no endless loop on hostile input).
+    let s = scale(cov);
+    let sym = (cov + cov.transpose()) * (0.5 / s);
+    let Some(eig) = SymmetricEigen::try_new(sym, f64::EPSILON, 10_000) else {
+        return Err(SystemError::NotPsd(format!(
+            "{what}: eigenvalue computation did not converge"
+        )));
+    };
+    let min = s * eig
         .eigenvalues
         .iter()
         .fold(f64::INFINITY, |acc, &v| acc.min(v));
