@@ -166,6 +166,11 @@ fn psd_factor_of_singular_matrices() {
     assert_eq!(s.ncols(), 2);
     assert!(max_diff(&(&s * s.transpose()), &singular_cov()) < 1e-14);
     assert_eq!(psd_factor(&DMatrix::zeros(3, 3)).unwrap().ncols(), 0);
+    // Tiny but full-rank covariances keep their rank (the cut-off is relative).
+    let tiny = singular_cov() * 1e-20 + DMatrix::identity(3, 3) * 1e-22;
+    let s = psd_factor(&tiny).unwrap();
+    assert_eq!(s.ncols(), 3);
+    assert!(max_diff(&(&s * s.transpose()), &tiny) < 1e-34);
     assert!(psd_factor(&mat(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_err());
 }
 

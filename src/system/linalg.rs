@@ -72,8 +72,9 @@ pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), 
 
 /// A factor `S` with `S Sᵀ = Σ` (`n×r`, `r` the numerical rank) of a symmetric positive
 /// semidefinite `Σ`, by pivoted Cholesky: at each step the largest remaining diagonal
-/// entry is the pivot; the factorisation stops when it is at most
-/// `n·ε·max(1, max diag)`. Rows of `S` are in the original order.
+/// entry is the pivot; the factorisation stops when it is at most `n·ε·max_i Σ_ii`
+/// (relative, so tiny covariances keep their rank). Rows of `S` are in the original
+/// order.
 ///
 /// # Errors
 /// [`SystemError`] as [`check_covariance`].
@@ -91,7 +92,7 @@ pub fn psd_factor(cov: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
     check_covariance("covariance", cov, n)?;
     let sym = (cov + cov.transpose()) * 0.5;
     let mut d: Vec<f64> = (0..n).map(|i| sym[(i, i)]).collect();
-    let stop = n as f64 * f64::EPSILON * d.iter().fold(1.0_f64, |a, &v| a.max(v));
+    let stop = n as f64 * f64::EPSILON * d.iter().fold(0.0_f64, |a, &v| a.max(v));
     let mut l = DMatrix::zeros(n, n);
     let mut done = vec![false; n];
     let mut rank = 0;
