@@ -104,6 +104,48 @@ fn tighten_prints_margins_per_step() {
     assert_eq!(p.margin.len(), 3);
 }
 
+/// STL text with a per-definition risk bound: `a` (δ = 0.2, Δ = 2) and `x <= 5` (default
+/// δ = 0.1, Δ = 3); dt = 0.5 maps [0, 1] to steps 0..=2.
+#[test]
+fn tighten_text_formula_with_delta_annotation() {
+    let sys = tmp("sys4.json", SYSTEM);
+    let s = sys.to_str().unwrap();
+    let f = "let a [delta = 0.2] = x >= 1; G[0, 1] a & F[0.5, 1] (x <= 5)";
+    let (code, out, err) = run(&["tighten", f, "--system", s, "--delta", "0.1"]);
+    assert_eq!(code, 0, "{err}");
+    let got = margins(&out);
+    let r2 = 2f64.sqrt();
+    let want = [
+        (0, 0.0),
+        (1, 2.0),
+        (2, 2.0 * r2),
+        (0, 0.0),
+        (1, 3.0),
+        (2, 3.0 * r2),
+    ];
+    assert_eq!(got.len(), 6, "{out}");
+    for (g, w) in got.iter().zip(want) {
+        assert!(g.0 == w.0 && (g.1 - w.1).abs() < 1e-12, "{got:?}");
+    }
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let text = v["formula"].as_str().unwrap();
+    assert!(text.contains('x') && text.contains("margin"), "{text}");
+    let names: Vec<&str> = v["margins"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["predicate"].as_str().unwrap())
+        .collect();
+    assert!(
+        names.iter().all(|n| n.contains('x') && !n.contains("x[0]")),
+        "{names:?}"
+    );
+    // A parse error is rendered and exits with 2.
+    let (code, _, err) = run(&["tighten", "G[0, 1] (x >=", "--system", s]);
+    assert_eq!(code, 2);
+    assert!(!err.is_empty());
+}
+
 #[test]
 fn tighten_rejects_bad_input() {
     let sys = tmp("sys2.json", SYSTEM);
@@ -128,7 +170,7 @@ fn tighten_rejects_bad_input() {
 
 #[test]
 fn risk_of_sampled_runs() {
-    // Four runs of x at steps 0, 1: −α(x_0) = 1 − x_0 = 1, 0, −1, −2.
+    // Four runs of x at steps 0, 1: −α(x_0) = 1 − x_0 = 1, 0, −1, −2 (also as text below).
     let runs = tmp(
         "runs1.json",
         r#"{"variables": ["x"], "runs": [[[0.0],[5.0]], [[1.0],[5.0]], [[2.0],[5.0]], [[3.0],[5.0]]]}"#,
@@ -151,6 +193,19 @@ fn risk_of_sampled_runs() {
     assert!((v["value"].as_f64().unwrap() - 0.5).abs() < 1e-12, "{out}");
     assert_eq!(v["atom"]["step"], 0);
     assert_eq!(v["atom"]["polarity"], "positive");
+    let (code, out2, err) = run(&[
+        "risk",
+        "x >= 1",
+        "--runs",
+        r,
+        "--measure",
+        "cvar",
+        "--delta",
+        "0.5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v2: Value = serde_json::from_str(&out2).unwrap();
+    assert_eq!(v2["value"], v["value"]);
     let top = serde_json::to_string(&Formula::True).unwrap();
     let (code, out, _) = run(&["risk", &top, "--runs", r, "--measure", "expectation"]);
     assert_eq!(code, 0);

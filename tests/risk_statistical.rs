@@ -13,11 +13,11 @@
 //!   noise (4σ interval, the empirical one widened by its own sampling error);
 //! * Definition 1 risks from sampled runs agree with the closed forms.
 use nalgebra::{DMatrix, DVector};
-use riskstl::risk::sampling::{psd_factor, NoiseSampler, Variates};
+use riskstl::risk::sampling::Variates;
 use riskstl::risk::semantics::{risk_of_violation, risk_of_violation_moments, StateMoments};
 use riskstl::risk::{tighten, RiskMeasure, TighteningMethod, TighteningSettings};
 use riskstl::stl::{Formula, Interval, Predicate, Trace};
-use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
+use riskstl::system::{psd_factor, Disturbance, LinearSystem, NoiseModel};
 
 const DT: f64 = 0.1;
 const H: usize = 10;
@@ -132,7 +132,7 @@ fn frequencies(preds: &[Predicate], runs: &[Vec<DVector<f64>>]) -> Vec<(usize, u
 fn simulate(model: NoiseModel, seed: u64) -> Vec<Vec<DVector<f64>>> {
     let sys = system();
     let w = disturbance(model);
-    let mut sampler = NoiseSampler::new(&w, seed).unwrap();
+    let mut sampler = w.sampler(seed).unwrap();
     (0..RUNS)
         .map(|_| {
             let ws: Vec<DVector<f64>> = (0..H).map(|_| sampler.sample()).collect();
@@ -209,6 +209,7 @@ fn gaussian_and_empirical_margins_are_tight_under_gaussian_noise() {
 
 /// The worst case of the moment set for the projection `a'ᵀ X̂_k`: the stacked disturbance
 /// `W_{0:k−1} = W̄ + S (u s + (I − u uᵀ) z)` with `S Sᵀ = Σ_{W_{0:k−1}}`,
+/// (`S` block-diagonal with blocks `S₁`, `S₁ S₁ᵀ = Σ_W`, `S₁` of full column rank),
 /// `u = Sᵀ Lᵀ a' / ‖Sᵀ Lᵀ a'‖`, `z` standard normal and `s` two-point
 /// (`−Δ` with probability δ, `1/Δ` otherwise: mean 0, variance 1). It has the mean and
 /// covariance of the ambiguity set and `a'ᵀ X̂_k = ‖Sᵀ Lᵀ a'‖ s`, which reaches the margin
@@ -219,7 +220,8 @@ fn worst_case_distribution_attains_the_dr_var_bound() {
     let w = disturbance(NoiseModel::Gaussian);
     let out = tighten(&formula(), &sys, &w, &TighteningSettings::default(), 0).unwrap();
     let preds = tightened_preds(&out.formula);
-    let s1 = psd_factor(&w.cov).unwrap();
+    let s1 = psd_factor(&w.cov).unwrap(); // 4 × r, r = rank Σ_W
+    let r = s1.ncols();
     let a_mat = &sys.a[0];
     let mut v = Variates::new(77);
     for (i, k) in [(0usize, 10usize), (1, 4), (2, 7), (0, 1)] {
@@ -228,13 +230,13 @@ fn worst_case_distribution_attains_the_dr_var_bound() {
         let big_delta = ((1.0 - delta) / delta).sqrt();
         let a = DVector::from_vec(p.dense(4));
         // g = Sᵀ Lᵀ a' block by block: block j is S₁ᵀ (A^{k−1−j})ᵀ a'.
-        let mut g = DVector::zeros(4 * k);
+        let mut g = DVector::zeros(r * k);
         for j in 0..k {
             let mut blk = a.clone();
             for _ in 0..(k - 1 - j) {
                 blk = a_mat.transpose() * blk;
             }
-            g.rows_mut(4 * j, 4).copy_from(&(s1.transpose() * blk));
+            g.rows_mut(r * j, r).copy_from(&(s1.transpose() * blk));
         }
         let u = &g / g.norm();
         let mut bad = 0usize;
@@ -244,9 +246,9 @@ fn worst_case_distribution_attains_the_dr_var_bound() {
             } else {
                 1.0 / big_delta
             };
-            let z = DVector::from_fn(4 * k, |_, _| v.normal());
+            let z = DVector::from_fn(r * k, |_, _| v.normal());
             let xi = &u * s + (&z - &u * u.dot(&z));
-            let ws: Vec<DVector<f64>> = (0..k).map(|j| &w.mean + &s1 * xi.rows(4 * j, 4)).collect();
+            let ws: Vec<DVector<f64>> = (0..k).map(|j| &w.mean + &s1 * xi.rows(r * j, r)).collect();
             let e = errors(&sys, &ws, &w.mean);
             if a.dot(&e[k]) + p.margin_at(k) <= 1e-9 * g.norm() {
                 bad += 1;

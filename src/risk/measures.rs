@@ -29,6 +29,9 @@ pub enum RiskError {
     /// Anything else invalid.
     #[error("{0}")]
     Invalid(String),
+    /// An invalid system or disturbance (from the system layer).
+    #[error(transparent)]
+    System(#[from] crate::system::SystemError),
 }
 
 /// A risk measure of Section II.

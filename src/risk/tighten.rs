@@ -30,10 +30,9 @@
 //! lie in `(0, 1)`.
 use super::gaussian::{cvar_factor, dr_factor, normal_quantile};
 use super::measures::{RiskError, RiskMeasure};
-use super::sampling::{psd_factor, NoiseSampler};
 use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Predicate};
-use crate::system::{Disturbance, LinearSystem};
+use crate::system::{check_covariance, Disturbance, LinearSystem};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -106,7 +105,8 @@ pub struct Tightened {
 /// Each predicate gets a margin vector of length `t0 + len(φ) + 1` (entries before `t0`
 /// are 0); a margin `m₀` already present on an input predicate is kept (as `−m₀` under
 /// negation) and the new one is added. `margins` lists
-/// every predicate (in formula order, as written) at steps `t0 ..= t0 + len(φ)`.
+/// every predicate (in formula order, as written, printed with the system's variable
+/// names) at steps `t0 ..= t0 + len(φ)`.
 ///
 /// # Errors
 /// [`RiskError::Delta`] for a δ outside (0, 1); [`RiskError::Invalid`] for a formula not
@@ -148,10 +148,12 @@ pub fn tighten(
         TighteningMethod::Empirical => {
             Spread::Samples(error_samples(system, disturbance, settings, t0, k_max)?)
         }
-        _ => Spread::Covariances(prediction_covariances(system, &disturbance.cov, t0, k_max)),
+        _ => Spread::Covariances(system.prediction_covariances(&disturbance.cov, t0, k_max)?),
     };
     let mut ctx = Ctx {
         n,
+        names: &system.variables,
+        dt: system.dt,
         t0,
         last_step: t0 + h,
         settings,
@@ -200,28 +202,8 @@ fn check_system(system: &LinearSystem, w: &Disturbance) -> Result<usize, RiskErr
             "non-finite system or disturbance entry".into(),
         ));
     }
-    psd_factor(&w.cov)?;
+    check_covariance("disturbance covariance", &w.cov, n)?;
     Ok(n)
-}
-
-/// `Σ_0 ..= Σ_k`: prediction-error covariances after `j` steps from a known state at
-/// absolute step `t0` (`Σ_0 = 0`, `Σ_{j+1} = A_{t0+j} Σ_j A_{t0+j}ᵀ + Σ_W`).
-pub fn prediction_covariances(
-    system: &LinearSystem,
-    cov_w: &DMatrix<f64>,
-    t0: usize,
-    k: usize,
-) -> Vec<DMatrix<f64>> {
-    let n = cov_w.nrows();
-    let mut out = Vec::with_capacity(k + 1);
-    out.push(DMatrix::zeros(n, n));
-    for j in 0..k {
-        let a = system.a_at(t0 + j);
-        let next = a * &out[j] * a.transpose() + cov_w;
-        // Symmetrise against rounding.
-        out.push((&next + next.transpose()) * 0.5);
-    }
-    out
 }
 
 /// Simulated prediction errors `X̂_j` for `j = 0 ..= k` (`[j][sample]`).
@@ -238,7 +220,7 @@ fn error_samples(
         ));
     }
     let n = w.mean.len();
-    let mut sampler = NoiseSampler::new(w, settings.seed)?;
+    let mut sampler = w.sampler(settings.seed)?;
     let mut out = vec![Vec::with_capacity(settings.samples); k + 1];
     for _ in 0..settings.samples {
         let mut e = DVector::zeros(n);
@@ -259,6 +241,8 @@ enum Spread {
 
 struct Ctx<'a> {
     n: usize,
+    names: &'a [String],
+    dt: f64,
     t0: usize,
     last_step: usize,
     settings: &'a TighteningSettings,
@@ -319,7 +303,7 @@ impl Ctx<'_> {
         out.coeffs = p.coeffs.iter().map(|&(i, c)| (i, sign * c)).collect();
         out.constant = sign * p.constant;
         let a = DVector::from_vec(out.dense(self.n));
-        let text = format!("{written}");
+        let text = written.display_with(self.names, self.dt).to_string();
         let mut margin = vec![0.0; self.last_step + 1];
         for (tau, m) in margin.iter_mut().enumerate().skip(self.t0) {
             let extra = self.margin(&a, tau - self.t0, delta)?;

@@ -4,7 +4,7 @@ use super::measures::RiskError;
 use crate::stl::Formula;
 
 /// Deepest formula nesting the risk layer walks (guards the stack against hostile input).
-pub const MAX_DEPTH: usize = 256;
+pub const MAX_DEPTH: usize = crate::stl::parse::MAX_DEPTH_LIMIT;
 
 /// Longest formula horizon `len(φ)` in steps that the risk layer evaluates or tightens
 /// (every step costs memory: margins per predicate, risk signals).

@@ -116,7 +116,7 @@ fn read_formula(arg: &str, variables: &[String], dt: f64) -> Result<Formula, Cli
         variables: Some(variables.to_vec()),
         ..ParseOptions::default()
     };
-    let spec = riskstl::stl::parse(&text, &opts).map_err(riskstl::Error::from)?;
+    let spec = riskstl::stl::parse(&text, &opts).map_err(|e| CliError::user(e.render(&text)))?;
     Ok(spec.formula.nnf())
 }
 
@@ -181,7 +181,8 @@ pub fn tighten(argv: &[String]) -> Result<(), CliError> {
         samples: count("samples", 10_000)? as usize,
     };
     let out = tighten_formula(&formula, &sys, &w, &settings, 0).map_err(risk_err)?;
-    let mut v = json!({ "formula": out.formula.to_string(), "margins": out.margins });
+    let text = out.formula.display_with(&sys.variables, dt).to_string();
+    let mut v = json!({ "formula": text, "margins": out.margins });
     if args.flag("ast") {
         // The text cannot carry margin vectors; the AST (with them) can be fed back.
         v["ast"] = serde_json::to_value(&out.formula).map_err(|e| CliError::user(e.to_string()))?;
@@ -216,7 +217,7 @@ fn measure(args: &Args) -> Result<RiskMeasure, CliError> {
     })
 }
 
-fn load_runs(path: &str) -> Result<Vec<Trace>, CliError> {
+fn load_runs(path: &str) -> Result<(Vec<String>, Vec<Trace>), CliError> {
     let f: RunsFile = read_json(path)?;
     let n = f.variables.len();
     let mut out = Vec::with_capacity(f.runs.len());
@@ -233,7 +234,7 @@ fn load_runs(path: &str) -> Result<Vec<Trace>, CliError> {
             data,
         });
     }
-    Ok(out)
+    Ok((f.variables, out))
 }
 
 /// A number, or the string "inf" / "-inf" (JSON has no infinities).
@@ -247,12 +248,13 @@ fn number(v: f64) -> Value {
     }
 }
 
-fn atom_json(a: &Atom) -> Value {
+fn atom_json(a: &Atom, names: &[String], dt: f64) -> Value {
     let written = match a.polarity {
         Polarity::Positive => Formula::Pred(a.predicate.clone()),
         Polarity::Negative => Formula::NotPred(a.predicate.clone()),
     };
-    json!({ "predicate": written.to_string(), "step": a.step, "polarity": a.polarity })
+    let text = written.display_with(names, dt).to_string();
+    json!({ "predicate": text, "step": a.step, "polarity": a.polarity })
 }
 
 /// `risk FORMULA --runs R.json --measure M --delta D [--lambda L] [--dt D] [--t T]`
@@ -262,16 +264,9 @@ pub fn risk(argv: &[String]) -> Result<(), CliError> {
     let path = args
         .get("runs")
         .ok_or_else(|| CliError::user("--runs R.json is required"))?;
-    let runs = load_runs(path)?;
-    let variables = runs
-        .first()
-        .map(|r| r.variables.clone())
-        .unwrap_or_default();
-    let formula = read_formula(
-        one_formula(&args)?,
-        &variables,
-        args.get_f64("dt")?.unwrap_or(1.0),
-    )?;
+    let (variables, runs) = load_runs(path)?;
+    let dt = args.get_f64("dt")?.unwrap_or(1.0);
+    let formula = read_formula(one_formula(&args)?, &variables, dt)?;
     let m = measure(&args)?;
     let t = match args.get("t") {
         None => 0,
@@ -280,5 +275,6 @@ pub fn risk(argv: &[String]) -> Result<(), CliError> {
             .map_err(|_| CliError::user(format!("--t: '{v}' is not a step")))?,
     };
     let r = risk_of_violation(&formula, &runs, &m, t).map_err(risk_err)?;
-    print_json(&json!({ "value": number(r.value), "atom": r.atom.as_ref().map(atom_json) }))
+    let atom = r.atom.as_ref().map(|a| atom_json(a, &variables, dt));
+    print_json(&json!({ "value": number(r.value), "atom": atom }))
 }
