@@ -21,6 +21,7 @@
 mod heuristics;
 mod pseudocost;
 mod search;
+mod strong;
 
 use super::model::{MilpError, MilpProblem};
 use serde::{Deserialize, Serialize};
@@ -56,12 +57,20 @@ pub struct BnbSettings {
     pub int_tol: f64,
     /// Feasibility tolerance of an incumbent (row/bound violation scaled by `1 + |side|`).
     pub feas_tol: f64,
+    /// Sweeps of root presolve propagation (implied bounds, then big-M coefficient
+    /// tightening; 0 disables the presolve).
+    pub presolve_passes: usize,
     /// Sweeps of bound propagation per node (0 disables it).
     pub propagation_passes: usize,
     /// Run fix-and-solve and diving every this many nodes (0: only at the root).
     pub heuristic_frequency: usize,
     /// Maximum LPs of one dive (0 disables diving).
     pub dive_lps: usize,
+    /// Strong-branching evaluations per node (0: pure pseudo-cost branching).
+    pub strong_candidates: usize,
+    /// Pseudo-cost observations per direction after which a variable is no longer
+    /// strong-branched.
+    pub reliability: u32,
     /// Interior-point iteration limit of one relaxation.
     pub lp_max_iter: u32,
     /// Gap and feasibility tolerance of the relaxations.
@@ -77,9 +86,12 @@ impl Default for BnbSettings {
             rel_gap: 1e-4,
             int_tol: 1e-6,
             feas_tol: 1e-6,
+            presolve_passes: 50,
             propagation_passes: 5,
             heuristic_frequency: 0,
             dive_lps: 20,
+            strong_candidates: 4,
+            reliability: 1,
             lp_max_iter: 100,
             lp_tol: 1e-8,
         }
