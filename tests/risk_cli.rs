@@ -165,7 +165,14 @@ fn tighten_rejects_bad_input() {
     );
     let (code, _, err) = run(&["tighten", &f, "--system", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("A must be 1x1"), "{err}");
+    assert!(err.contains("A: row 0"), "{err}");
+    let no_w = tmp(
+        "sys5.json",
+        r#"{"variables": ["x"], "A": [[1.0]], "B": [[1.0]], "dt": 1.0}"#,
+    );
+    let (code, _, err) = run(&["tighten", &f, "--system", no_w.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no disturbance"), "{err}");
 }
 
 #[test]

@@ -2,35 +2,14 @@
 //! around `riskstl::risk` (formats in docs/risk.md).
 use crate::args::{formula_text, print_json, Args};
 use crate::CliError;
-use nalgebra::{DMatrix, DVector};
 use riskstl::risk::semantics::{risk_of_violation, Atom, Polarity};
 use riskstl::risk::{
     tighten as tighten_formula, RiskMeasure, TighteningMethod, TighteningSettings,
 };
 use riskstl::stl::{Formula, ParseOptions, Trace};
-use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
+use riskstl::system::{Disturbance, LinearSystem, SystemSpec};
 use serde::Deserialize;
 use serde_json::{json, Value};
-
-/// The part of system.json the tightening needs (other fields are ignored).
-#[derive(Deserialize)]
-struct SystemFile {
-    variables: Vec<String>,
-    #[serde(default)]
-    inputs: Option<Vec<String>>,
-    #[serde(rename = "A")]
-    a: Vec<Vec<f64>>,
-    #[serde(rename = "B", default)]
-    b: Option<Vec<Vec<f64>>>,
-    dt: f64,
-    disturbance: DisturbanceFile,
-}
-
-#[derive(Deserialize)]
-struct DisturbanceFile {
-    mean: Vec<f64>,
-    cov: Vec<Vec<f64>>,
-}
 
 /// runs.json: state names and, per run, the state at each step.
 #[derive(Deserialize)]
@@ -46,60 +25,14 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &str) -> Result<T, CliError> 
     serde_json::from_str(&text).map_err(|e| CliError::user(format!("{path}: {e}")))
 }
 
-fn matrix(
-    name: &str,
-    rows: &[Vec<f64>],
-    nrows: usize,
-    ncols: usize,
-) -> Result<DMatrix<f64>, CliError> {
-    if rows.len() != nrows || rows.iter().any(|r| r.len() != ncols) {
-        return Err(CliError::user(format!(
-            "system.json: {name} must be {nrows}x{ncols}"
-        )));
-    }
-    Ok(DMatrix::from_fn(nrows, ncols, |i, j| rows[i][j]))
-}
-
+/// system.json through the system layer's `SystemSpec` (docs/system-json.md); the
+/// disturbance is required here.
 fn load_system(path: &str) -> Result<(LinearSystem, Disturbance), CliError> {
-    let f: SystemFile = read_json(path)?;
-    let n = f.variables.len();
-    if n == 0 {
-        return Err(CliError::user("system.json: no variables"));
-    }
-    if !(f.dt.is_finite() && f.dt > 0.0) {
-        return Err(CliError::user("system.json: dt must be a positive number"));
-    }
-    let a = matrix("A", &f.a, n, n)?;
-    let m = f.b.as_ref().and_then(|b| b.first()).map_or(0, Vec::len);
-    let b = matrix(
-        "B",
-        f.b.as_deref().unwrap_or(&[]),
-        if m == 0 { 0 } else { n },
-        m,
-    )?;
-    let inputs = f
-        .inputs
-        .unwrap_or_else(|| (0..m).map(|i| format!("u{i}")).collect());
-    let cov = matrix("disturbance.cov", &f.disturbance.cov, n, n)?;
-    if f.disturbance.mean.len() != n {
-        return Err(CliError::user(format!(
-            "system.json: disturbance.mean must have {n} entries"
-        )));
-    }
-    let sys = LinearSystem {
-        variables: f.variables,
-        inputs,
-        a: vec![a],
-        b: vec![if m == 0 { DMatrix::zeros(n, 0) } else { b }],
-        dt: f.dt,
-        state_bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); n],
-        input_bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); m],
-    };
-    let w = Disturbance {
-        mean: DVector::from_vec(f.disturbance.mean),
-        cov,
-        model: NoiseModel::Gaussian,
-    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::user(format!("cannot read {path}: {e}")))?;
+    let spec = SystemSpec::from_json(&text).map_err(riskstl::Error::from)?;
+    let (sys, w) = spec.build().map_err(riskstl::Error::from)?;
+    let w = w.ok_or_else(|| CliError::user(format!("{path}: no disturbance given")))?;
     Ok((sys, w))
 }
 
