@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use riskstl::risk::gaussian::normal_quantile;
 use riskstl::risk::{tighten, RiskError, TighteningMethod, TighteningSettings};
-use riskstl::stl::{Formula, Interval, Predicate};
+use riskstl::stl::{parse, Formula, Interval, ParseOptions, Predicate};
 use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
 
 fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate {
@@ -100,6 +100,37 @@ fn example_1_of_the_paper() {
     assert_eq!(out.margins.len(), 18);
     assert!(out.margins.iter().all(|e| e.step <= 5));
     assert!((out.margins[6 + 4].margin - m2[4]).abs() < 1e-12);
+}
+
+/// Example 1 again, from text: the parser's NNF and `[delta = ..]` annotation give the
+/// same tightened predicates and margins as the hand-built formula.
+#[test]
+fn example_1_from_text() {
+    let text = "let p3 [delta = 0.2] = -x + 3 >= 0;
+                (x - 1 >= 0) U[3, 5] ((2*x + 0.5 >= 0) & !p3)";
+    let opts = ParseOptions {
+        variables: Some(vec!["x".into()]),
+        ..ParseOptions::default()
+    };
+    let parsed = parse(text, &opts).unwrap().formula.nnf();
+    let hand = until(
+        3,
+        5,
+        Formula::Pred(pred(&[(0, 1.0)], -1.0, None)),
+        Formula::And(vec![
+            Formula::Pred(pred(&[(0, 2.0)], 0.5, None)),
+            Formula::NotPred(pred(&[(0, -1.0)], 3.0, Some(0.2))),
+        ]),
+    );
+    let w = noise(vec![0.0], DMatrix::from_element(1, 1, 0.04));
+    let s = TighteningSettings::default();
+    let a = tighten(&parsed, &scalar(0.5), &w, &s, 0).unwrap();
+    let b = tighten(&hand, &scalar(0.5), &w, &s, 0).unwrap();
+    let strip = |m: &[riskstl::risk::MarginEntry]| -> Vec<(usize, f64)> {
+        m.iter().map(|e| (e.step, e.margin)).collect()
+    };
+    assert_eq!(strip(&a.margins), strip(&b.margins));
+    assert_eq!(a.margins[12].predicate, b.margins[12].predicate);
 }
 
 #[test]
