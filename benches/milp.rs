@@ -60,7 +60,11 @@ fn main() {
         );
     }
     json.push('}');
+    lp_timing(&problems[1].1);
     ablation(&problems[1].1);
+    if std::env::var("MILP_BENCH_ABLATION_2X16").is_ok() {
+        ablation(&problems[2].1);
+    }
     let _ = std::fs::write(out.join("riskstl.json"), json);
 }
 
@@ -102,6 +106,13 @@ fn ablation(p: &MilpProblem) {
             },
         ),
         (
+            "heuristics every 50 nodes",
+            BnbSettings {
+                heuristic_frequency: 50,
+                ..base.clone()
+            },
+        ),
+        (
             "lp_tol 1e-6",
             BnbSettings {
                 lp_tol: 1e-6,
@@ -121,6 +132,45 @@ fn ablation(p: &MilpProblem) {
             sol.nodes,
             sol.lp_count,
             c.seconds()
+        );
+    }
+}
+
+/// Time of one root relaxation under a few Clarabel tunings.
+fn lp_timing(p: &MilpProblem) {
+    use riskstl::milp::relax::{solve_relaxation, LpOutcome, LpTuning};
+    let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
+    let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
+    let base = LpTuning::default();
+    for (name, t) in [
+        ("default", base),
+        (
+            "tol 1e-6",
+            LpTuning {
+                tol_gap: 1e-6,
+                tol_feas: 1e-6,
+                ..base
+            },
+        ),
+        (
+            "no equilibration",
+            LpTuning {
+                equilibrate: false,
+                ..base
+            },
+        ),
+    ] {
+        let c = Clock::start();
+        let mut bound = f64::NAN;
+        for _ in 0..30 {
+            if let LpOutcome::Optimal { bound: b, .. } = solve_relaxation(p, &lo, &hi, &t) {
+                bound = b;
+            }
+        }
+        println!(
+            "  {} root LP {name:<18} {:.3} ms  bound {bound:.6}",
+            p.name,
+            c.millis() / 30.0
         );
     }
 }

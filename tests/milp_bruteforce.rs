@@ -109,6 +109,14 @@ fn lp_value(p: &MilpProblem, fixed: &[(usize, f64)]) -> Option<f64> {
             None => offset += c * xval[j],
         }
     }
+    let mut pdiag = vec![0.0; n];
+    for &(i, j, v) in &p.quadratic {
+        assert_eq!(i, j, "reference handles diagonal P only");
+        match col(j) {
+            Some(k) => pdiag[k] += v,
+            None => offset += 0.5 * v * xval[j] * xval[j],
+        }
+    }
     if n == 0 {
         let x: Vec<f64> = xval.clone();
         return (p.max_violation(&x) <= 1e-9).then(|| p.objective_value(&x));
@@ -153,7 +161,13 @@ fn lp_value(p: &MilpProblem, fixed: &[(usize, f64)]) -> Option<f64> {
         b.push(*rhs);
     }
     let a = CscMatrix::new_from_triplets(b.len(), n, ri, ci, vi);
-    let pm = CscMatrix::zeros((n, n));
+    let (pi, pv): (Vec<usize>, Vec<f64>) = pdiag
+        .iter()
+        .enumerate()
+        .filter(|(_, &v)| v != 0.0)
+        .map(|(k, &v)| (k, v))
+        .unzip();
+    let pm = CscMatrix::new_from_triplets(n, n, pi.clone(), pi, pv);
     let mut cones = vec![];
     if !eq_rows.is_empty() {
         cones.push(SupportedConeT::ZeroConeT(eq_rows.len()));
@@ -166,8 +180,8 @@ fn lp_value(p: &MilpProblem, fixed: &[(usize, f64)]) -> Option<f64> {
     let mut s = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings).unwrap();
     s.solve();
     match s.solution.status {
-        SolverStatus::Solved => Some(s.solution.obj_val + offset),
-        SolverStatus::PrimalInfeasible => None,
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(s.solution.obj_val + offset),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => None,
         other => panic!("reference LP failed: {other:?}"),
     }
 }
@@ -272,4 +286,35 @@ fn random_milps_match_with_a_start_and_without_heuristics() {
             assert!((c.objective.unwrap() - za).abs() <= 1e-5 * (1.0 + za.abs()));
         }
     }
+}
+
+#[test]
+fn random_miqps_match_brute_force() {
+    // diagonal convex quadratic objectives on top of the random MILPs
+    let solver = BranchAndBound::new(tight_settings());
+    let mut solved = 0;
+    for seed in 2000..2060u64 {
+        let mut p = random_problem(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37);
+        for j in 0..p.vars.len() {
+            if uniform(&mut rng) < 0.6 {
+                p.quadratic.push((j, j, 0.5 + 3.0 * uniform(&mut rng)));
+            }
+        }
+        let reference = brute_force(&p);
+        let sol = solver.solve(&p, None).unwrap();
+        match reference {
+            None => assert_eq!(sol.status, SolveStatus::Infeasible, "seed {seed}"),
+            Some(z) => {
+                solved += 1;
+                assert_eq!(sol.status, SolveStatus::Optimal, "seed {seed}: {sol:?}");
+                let got = sol.objective.unwrap();
+                assert!(
+                    (got - z).abs() <= 1e-5 * (1.0 + z.abs()),
+                    "seed {seed}: bnb {got} vs brute force {z}"
+                );
+            }
+        }
+    }
+    assert!(solved >= 30);
 }

@@ -5,14 +5,25 @@
 //! relaxation (integrality dropped, see [`super::relax`]) gives a lower bound, which prunes
 //! the node when it is no better than the incumbent (within `abs_gap`/`rel_gap`).
 //!
-//! The search is best-bound with depth-first plunging: after a node is branched, one child
-//! is processed at once and the other goes to a priority queue ordered by the parent's
-//! bound. Branching uses pseudo-costs (average objective gain per unit of rounding, learned
-//! from every solved child; the most-fractional rule until some are known). Before each
-//! LP, row activity bounds propagate onto the integer bounds ([`super::propagate`]).
-//! Primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
-//! dive at the root and every `heuristic_frequency` nodes. A caller-supplied start is the
-//! first incumbent when it is feasible (checked with the scaled violation).
+//! Pipeline of one solve:
+//! 1. normalise (merge duplicate coefficients) and presolve at the root
+//!    ([`super::presolve`]: implied bounds, big-M coefficient tightening);
+//! 2. best-bound search with depth-first plunging: after a node is branched, one child
+//!    is processed at once, the other goes to a priority queue ordered by bound;
+//! 3. at each node: row-activity propagation ([`super::propagate`]) onto all bounds, then
+//!    the relaxation over the propagated box with node-local big-M tightening;
+//! 4. branching by pseudo-costs (gain per unit of rounding, product score), with strong
+//!    branching on candidates whose pseudo-costs are not yet reliable (their child
+//!    relaxations are kept, and a child that is infeasible is dropped at once);
+//! 5. primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
+//!    dive at the root and every `heuristic_frequency` nodes, and a caller-supplied start,
+//!    which is the first incumbent when it is feasible (scaled violation <= `feas_tol`).
+//!
+//! An unbounded root relaxation is resolved by a feasibility search (zero objective):
+//! feasible means [`SolveStatus::Unbounded`], otherwise [`SolveStatus::Infeasible`]. A
+//! relaxation that fails twice (second try with [`super::relax::LpTuning::fallback`]) is
+//! branched on without LP information; a fully fixed node that fails is "lost" and ends the
+//! solve as [`SolveStatus::NumericalTrouble`] unless the incumbent beats its bound.
 //!
 //! The MILP encodings of the paper's STL constraints (eq. (X_reform) after tightening)
 //! are the main customers; the search is deterministic (no hashing, no time-dependent

@@ -194,11 +194,14 @@ fn rows(p: &MilpProblem, cols: &Columns, lo: &[f64], hi: &[f64]) -> Option<Rows>
             continue;
         }
         if need_upper {
-            out.le.push((free.clone(), upper));
+            let mut c = free.clone();
+            let b = tighten_binaries(p, cols, (lo, hi), &mut c, upper);
+            out.le.push((c, b));
         }
         if need_lower {
-            out.le
-                .push((free.iter().map(|&(k, a)| (k, -a)).collect(), -lower));
+            let mut c: Vec<(usize, f64)> = free.iter().map(|&(k, a)| (k, -a)).collect();
+            let b = tighten_binaries(p, cols, (lo, hi), &mut c, -lower);
+            out.le.push((c, b));
         }
     }
     Some(out)
@@ -210,8 +213,7 @@ fn rows(p: &MilpProblem, cols: &Columns, lo: &[f64], hi: &[f64]) -> Option<Rows>
 fn tighten_binaries(
     p: &MilpProblem,
     cols: &Columns,
-    lo: &[f64],
-    hi: &[f64],
+    (lo, hi): (&[f64], &[f64]),
     coeffs: &mut [(usize, f64)],
     mut b: f64,
 ) -> f64 {

@@ -294,6 +294,9 @@ impl<'a> Search<'a> {
                 return self.finish(SolveStatus::Unbounded);
             }
             next = self.enqueue(children);
+            if let Some(n) = next.take() {
+                next = self.keep_plunging(n);
+            }
         }
         let status = if stopped {
             SolveStatus::LimitReached
@@ -305,6 +308,21 @@ impl<'a> Search<'a> {
             SolveStatus::Infeasible
         };
         self.finish(status)
+    }
+
+    /// Continue the plunge with `n` unless its bound is in the worse half of the gap
+    /// between the best open bound and the incumbent (then it is queued instead).
+    fn keep_plunging(&mut self, n: Node) -> Option<Node> {
+        let cutoff = self.cutoff();
+        match self.heap.peek() {
+            Some(best)
+                if cutoff.is_finite() && n.bound - best.bound > 0.5 * (cutoff - best.bound) =>
+            {
+                self.heap.push(n);
+                None
+            }
+            _ => Some(n),
+        }
     }
 
     /// Push all children but the plunge child, which is returned.
