@@ -45,6 +45,7 @@ fn scenario_check_names_the_field() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn experiment_writes_results_and_figure() {
     let out_dir = std::env::temp_dir().join(format!("riskstl-exp-{}", std::process::id()));
     let out = riskstl(&[

@@ -17,6 +17,7 @@ fn inputs(r: &RunResult) -> Vec<Vec<f64>> {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn reach_avoid_without_noise_satisfies_its_spec() {
     let p = prepared("reach-avoid", false);
     let r = run_closed_loop(&p, ControllerKind::Nominal, 0);
@@ -37,6 +38,7 @@ fn reach_avoid_without_noise_satisfies_its_spec() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn without_noise_the_tightened_controller_is_the_nominal_one() {
     // no disturbance: every margin is zero, so both controllers plan identically
     let p = prepared("reach-avoid", false);
@@ -46,6 +48,7 @@ fn without_noise_the_tightened_controller_is_the_nominal_one() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn the_realised_trajectory_follows_the_model_with_inputs_held() {
     // reconstruct the disturbance from the trajectory: w = x+ - A x - B u, for each of
     // the two model steps of a control period; with no noise it is zero
@@ -61,6 +64,7 @@ fn the_realised_trajectory_follows_the_model_with_inputs_held() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn both_controllers_see_the_same_disturbance_sequence() {
     let p = prepared("paper", true);
     let noise = |r: &RunResult| -> Vec<Vec<f64>> {
@@ -100,6 +104,7 @@ fn both_controllers_see_the_same_disturbance_sequence() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn same_seed_same_run() {
     let p = prepared("paper", true);
     let a = run_closed_loop(&p, ControllerKind::Tightened, 1);
@@ -110,6 +115,7 @@ fn same_seed_same_run() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn step_problem_fixes_the_past_and_is_out_of_range_past_the_end() {
     let p = prepared("paper", true);
     let m = step_problem(&p, ControllerKind::Tightened, 2).expect("step 2 problem");

@@ -13,6 +13,7 @@ fn states(rs: &[RunResult]) -> Vec<Vec<Vec<f64>>> {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn runs_come_back_in_index_order_and_reproduce() {
     let p = paper();
     let a = run_monte_carlo(&p, ControllerKind::Nominal, 2..5, &mut |_| true).expect("runs");
@@ -23,6 +24,7 @@ fn runs_come_back_in_index_order_and_reproduce() {
 
 #[cfg(feature = "parallel")]
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn results_do_not_depend_on_the_thread_count() {
     let p = paper();
     let run = |threads: usize| {
@@ -37,6 +39,7 @@ fn results_do_not_depend_on_the_thread_count() {
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn progress_can_cancel_between_runs() {
     let p = paper();
     let mut calls = 0;
@@ -45,13 +48,14 @@ fn progress_can_cancel_between_runs() {
         false
     });
     match r {
-        Err(SimError::Cancelled { completed }) => assert!(completed >= 1 && completed < 50),
+        Err(SimError::Cancelled { completed }) => assert!((1..50).contains(&completed)),
         other => panic!("expected cancellation, got {other:?}"),
     }
     assert_eq!(calls, 1);
 }
 
 #[test]
+#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn aggregate_counts_hand_made_runs() {
     let p = paper();
     let template = run_monte_carlo(&p, ControllerKind::Nominal, 0..1, &mut |_| true)

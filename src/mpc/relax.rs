@@ -59,12 +59,14 @@ fn relax(f: &mut Formula, tau: usize, now: usize, trace: &Trace, changed: &mut b
                 relax(g, s, now, trace, changed);
             }
         }
-        g if is_state_formula(g) => {
-            if tau <= now && tau < trace.len() && !satisfied(g, trace, tau).unwrap_or(true) {
-                let x = trace.row(tau).to_vec();
-                force_true(g, tau, &x);
-                *changed = true;
-            }
+        g if is_state_formula(g)
+            && tau <= now
+            && tau < trace.len()
+            && !satisfied(g, trace, tau).unwrap_or(true) =>
+        {
+            let x = trace.row(tau).to_vec();
+            force_true(g, tau, &x);
+            *changed = true;
         }
         _ => {}
     }

@@ -1,11 +1,11 @@
-//! Building the stacked system, its disturbance and the 0.2 s control model from a
-//! [`Scenario`](super::Scenario), with every error naming its field path.
+//! Building the stacked system and its disturbance from a [`Scenario`](super::Scenario),
+//! with every error naming its field path.
 //!
 //! The agents' models are stacked block-diagonally (states of agent 1, then agent 2, ...).
-//! The control model over `n` model steps with the input held is
-//! `A_c = Aⁿ`, `B_c = Σ_{i<n} Aⁱ B` (time-invariant systems), and the aggregated
-//! disturbance `Σ_{i<n} A^{n−1−i} W_i` has mean `Σ Aⁱ W̄` and covariance
-//! `Σ_{i<n} Aⁱ Σ_W (Aⁱ)ᵀ` — the first two moments are all that Lemma 1 needs.
+//! The control model over `n` model steps with the input held (`A_c = Aⁿ`,
+//! `B_c = Σ_{i<n} Aⁱ B`) and the aggregated disturbance (`Σ_{i<n} A^{n−1−i} W_i`, mean
+//! `Σ Aⁱ W̄`, covariance `Σ Aⁱ Σ_W (Aⁱ)ᵀ`) come from `LinearSystem::coarsen` and
+//! `Disturbance::coarsen`.
 
 use super::format::{Agent, Distribution, DisturbanceSpec, Dynamics};
 use super::ScenarioError;
@@ -308,40 +308,4 @@ fn check_psd(cov: &DMatrix<f64>) -> Result<(), ScenarioError> {
         ));
     }
     Ok(())
-}
-
-/// The model of `n` steps with the input held (time-invariant systems).
-pub(crate) fn coarsen_system(sys: &LinearSystem, n: usize) -> LinearSystem {
-    let a = sys.a_at(0);
-    let b = sys.b_at(0);
-    let mut power = DMatrix::identity(a.nrows(), a.ncols());
-    let mut bc = DMatrix::zeros(b.nrows(), b.ncols());
-    for _ in 0..n {
-        bc += &power * b;
-        power = a * &power;
-    }
-    LinearSystem {
-        a: vec![power],
-        b: vec![bc],
-        dt: sys.dt * n as f64,
-        ..sys.clone()
-    }
-}
-
-/// Mean and covariance of `Σ_{i<n} Aⁱ W_i` (the disturbance seen by the coarse model).
-pub(crate) fn coarsen_disturbance(sys: &LinearSystem, w: &Disturbance, n: usize) -> Disturbance {
-    let a = sys.a_at(0);
-    let mut power = DMatrix::identity(a.nrows(), a.ncols());
-    let mut mean = DVector::zeros(w.mean.len());
-    let mut cov = DMatrix::zeros(w.cov.nrows(), w.cov.ncols());
-    for _ in 0..n {
-        mean += &power * &w.mean;
-        cov += &power * &w.cov * power.transpose();
-        power = a * &power;
-    }
-    Disturbance {
-        mean,
-        cov,
-        model: w.model.clone(),
-    }
 }

@@ -1,7 +1,7 @@
 //! Validation of a [`Scenario`] into a [`Prepared`] problem: the system models, the parsed
 //! and risk-annotated formula, and every setting converted from seconds to steps.
 
-use super::build::{coarsen_disturbance, coarsen_system, disturbance, stacked_system};
+use super::build::{disturbance, stacked_system};
 use super::format::Scenario;
 use super::ScenarioError;
 use crate::milp::encode::{EncodeSettings, GoalCost, StlCost};
@@ -113,10 +113,20 @@ impl Scenario {
             None => None,
             Some(d) => Some(disturbance(d, &system)?),
         };
-        let control_system = coarsen_system(&system, ratio);
-        let control_disturbance = dist
-            .as_ref()
-            .map(|d| coarsen_disturbance(&system, d, ratio));
+        if let Some(d) = &dist {
+            d.sampler(0)
+                .map_err(|e| err("disturbance", e.to_string()))?;
+        }
+        let control_system = system
+            .coarsen(ratio)
+            .map_err(|e| err("control_period", e.to_string()))?;
+        let control_disturbance = match &dist {
+            None => None,
+            Some(d) => Some(
+                d.coarsen(&system, ratio)
+                    .map_err(|e| err("disturbance", e.to_string()))?,
+            ),
+        };
         let plan_steps = match self.mpc.horizon {
             None => None,
             Some(h) => Some(to_steps(h, cp, "mpc.horizon")?),

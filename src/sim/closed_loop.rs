@@ -67,37 +67,73 @@ pub fn run_seed(seed: u64, run: usize) -> u64 {
 fn noise(d: Option<&Disturbance>, seed: u64, n: usize) -> Box<dyn FnMut() -> DVector<f64>> {
     match d {
         None => Box::new(move || DVector::zeros(n)),
-        // PENDING(system milestone): Disturbance::sampler(seed)
-        Some(_d) => {
-            let _ = seed;
-            Box::new(move || DVector::zeros(n))
+        // validated by Scenario::prepare, so the sampler exists
+        Some(d) => match d.sampler(seed) {
+            Ok(mut sampler) => Box::new(move || sampler.sample()),
+            Err(_) => Box::new(move || DVector::zeros(n)),
+        },
+    }
+}
+
+/// The true system of run `run`: advances one control period at a time with the input
+/// held, drawing the disturbance at every model step from the run's seed.
+pub struct Plant<'a> {
+    prepared: &'a Prepared,
+    draw: Box<dyn FnMut() -> DVector<f64>>,
+    x: DVector<f64>,
+    model_step: usize,
+    /// Realised states at every model step so far.
+    pub fine_states: Vec<Vec<f64>>,
+}
+
+impl<'a> Plant<'a> {
+    /// The plant of run `run` at the initial state.
+    pub fn new(p: &'a Prepared, run: usize) -> Self {
+        Plant {
+            prepared: p,
+            draw: noise(
+                p.disturbance.as_ref(),
+                run_seed(p.scenario.seed, run),
+                p.system.n_states(),
+            ),
+            x: DVector::from_vec(p.x0.clone()),
+            model_step: 0,
+            fine_states: vec![p.x0.clone()],
         }
+    }
+
+    /// Apply `u` (padded with zeros / truncated to the input count) for one control
+    /// period; returns the state at the next control step.
+    pub fn advance(&mut self, u: &[f64]) -> Vec<f64> {
+        let p = self.prepared;
+        let m = p.system.n_inputs();
+        let u = DVector::from_iterator(m, (0..m).map(|j| u.get(j).copied().unwrap_or(0.0)));
+        for _ in 0..p.ratio {
+            let w = (self.draw)();
+            self.x = p.system.step(self.model_step, &self.x, &u, &w);
+            self.model_step += 1;
+            self.fine_states.push(self.x.iter().copied().collect());
+        }
+        self.x.iter().copied().collect()
     }
 }
 
 /// Simulate run `run` for control steps `0..until` (all steps when `until >= len φ`).
 pub(crate) fn simulate(p: &Prepared, kind: ControllerKind, run: usize, until: usize) -> Simulated {
-    let n = p.system.n_states();
-    let mut draw = noise(p.disturbance.as_ref(), run_seed(p.scenario.seed, run), n);
+    let mut plant = Plant::new(p, run);
     let mut ctrl = MpcController::new(p, kind);
-    let mut x = DVector::from_vec(p.x0.clone());
-    let mut sim = Simulated {
-        states: vec![p.x0.clone()],
-        fine_states: vec![p.x0.clone()],
-        steps: Vec::new(),
-    };
+    let mut states = vec![p.x0.clone()];
+    let mut steps = Vec::new();
     for t in 0..p.steps.min(until) {
-        let record = ctrl.step(t, &sim.states);
-        let u = DVector::from_vec(record.input.clone());
-        for s in 0..p.ratio {
-            let w = draw();
-            x = p.system.step(t * p.ratio + s, &x, &u, &w);
-            sim.fine_states.push(x.iter().copied().collect());
-        }
-        sim.states.push(x.iter().copied().collect());
-        sim.steps.push(record);
+        let record = ctrl.step(t, &states);
+        states.push(plant.advance(&record.input));
+        steps.push(record);
     }
-    sim
+    Simulated {
+        states,
+        fine_states: plant.fine_states,
+        steps,
+    }
 }
 
 /// Run one closed loop and evaluate it. Never fails: solver trouble becomes counted

@@ -18,7 +18,7 @@ pub mod stats;
 pub mod violations;
 
 pub use crate::mpc::ControllerKind;
-pub use closed_loop::{run_closed_loop, run_seed, RunResult};
+pub use closed_loop::{run_closed_loop, run_seed, Plant, RunResult};
 pub use monte_carlo::{run_monte_carlo, SimError};
 pub use report::{
     aggregate, run_experiment, ExperimentResults, MonteCarloReport, ResultsSummary, ViolationStat,
