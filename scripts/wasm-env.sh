@@ -5,7 +5,7 @@
 #   Debian route : /usr/bin/cargo + rustc-web (1.96) with -Zbuild-std from rust-web-src.
 # After sourcing: WASM_CARGO (the cargo to run), WASM_BUILD_STD (extra cargo flags, maybe
 # empty), WASM_TARGET_DIR, WASM_ROUTE ("rustup" or "debian"), and PATH includes ~/.cargo/bin
-# (wasm-bindgen, wasm-bindgen-test-runner).
+# (wasm-bindgen, wasm-bindgen-test-runner). WASM_ROUTE=debian forces the Debian route.
 
 WASM_TARGET=wasm32-unknown-unknown
 export WASM_TARGET
@@ -20,7 +20,7 @@ wasm_rustup_has_target() {
   [ -d "$sysroot/lib/rustlib/$WASM_TARGET/lib" ]
 }
 
-if wasm_rustup_has_target; then
+if [ "${WASM_ROUTE:-}" != debian ] && wasm_rustup_has_target; then
   WASM_ROUTE=rustup
   WASM_CARGO=cargo
   WASM_BUILD_STD=""

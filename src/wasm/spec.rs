@@ -1,0 +1,204 @@
+//! Facade of the STL layer: parsing (errors with UTF-16 spans) and evaluation.
+
+use super::convert::{from_js, from_js_or_default, span_of, to_js, FacadeError};
+use crate::stl::{self, Formula, ParseError, ParseOptions, Spec, Trace};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+/// One predicate occurrence as shown in the playground's table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PredicateInfo {
+    /// The predicate printed as STL text (`!` in front when negated in the NNF).
+    pub text: String,
+    /// True for a negated predicate (`NotPred` in the NNF).
+    pub negated: bool,
+    /// Risk bound from the innermost annotated definition, if any.
+    pub delta: Option<f64>,
+    /// Innermost definition name, if any.
+    pub origin: Option<String>,
+}
+
+/// A named definition.
+#[derive(Clone, Debug, Serialize)]
+pub struct DefinitionInfo {
+    /// Name.
+    pub name: String,
+    /// `[delta = ..]` annotation.
+    pub delta: Option<f64>,
+    /// Body (definitions inlined), printed.
+    pub formula: String,
+}
+
+/// What [`parse`] returns.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParsedSpec {
+    /// State variable names (predicate indices refer to them).
+    pub variables: Vec<String>,
+    /// Sampling period.
+    pub dt: f64,
+    /// `len(φ)` in steps.
+    pub horizon: usize,
+    /// The main formula, printed.
+    pub formula: String,
+    /// Its negation normal form, printed.
+    pub nnf: String,
+    /// Named definitions in source order.
+    pub definitions: Vec<DefinitionInfo>,
+    /// Distinct predicate occurrences of the NNF (by text, sign and origin) in order.
+    pub predicates: Vec<PredicateInfo>,
+}
+
+/// The predicates of `f` in left-to-right order without duplicates, printed with the
+/// variable `names` (negated ones as the `NotPred` node prints).
+pub fn predicates_of(f: &Formula, names: &[String], dt: f64) -> Vec<PredicateInfo> {
+    let mut out: Vec<PredicateInfo> = Vec::new();
+    for (p, negated) in f.predicates() {
+        let node = if negated {
+            Formula::NotPred(p.clone())
+        } else {
+            Formula::Pred(p.clone())
+        };
+        let info = PredicateInfo {
+            text: node.display_with(names, dt).to_string(),
+            negated,
+            delta: p.delta,
+            origin: p.origin.clone(),
+        };
+        if !out.contains(&info) {
+            out.push(info);
+        }
+    }
+    out
+}
+
+/// A [`ParseError`] as a facade error with a UTF-16 span and the caret rendering.
+pub fn parse_error(src: &str, e: &ParseError) -> FacadeError {
+    let mut err = FacadeError::new("parse", e.message.clone());
+    let mut span = span_of(src, e.span.start.min(src.len()), e.span.end.min(src.len()));
+    span.line = e.line;
+    span.column = e.column;
+    err.span = Some(span);
+    err
+}
+
+fn parse_spec(src: &str, options: &JsValue) -> Result<Spec, FacadeError> {
+    let opts: ParseOptions = from_js_or_default(options, "parse options")?;
+    stl::parse(src, &opts).map_err(|e| parse_error(src, &e))
+}
+
+/// Parses an STL specification (`let` definitions, `[delta = ..]` annotations, then the
+/// main formula). `options` is `ParseOptions` (`{ dt, variables, max_depth }`, all
+/// optional).
+///
+/// # Errors
+/// Throws `{ kind: "parse", message, span }` pointing at the mistake, or
+/// `{ kind: "json" }` for malformed options.
+#[wasm_bindgen(js_name = parse, unchecked_return_type = "ParsedSpec")]
+pub fn parse(
+    src: &str,
+    #[wasm_bindgen(unchecked_param_type = "ParseOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let spec = parse_spec(src, &options)?;
+    let nnf = spec.formula.nnf();
+    let (names, dt) = (&spec.variables, spec.dt);
+    let parsed = ParsedSpec {
+        variables: spec.variables.clone(),
+        dt: spec.dt,
+        horizon: spec.formula.horizon(),
+        formula: spec.formula.display_with(names, dt).to_string(),
+        nnf: nnf.display_with(names, dt).to_string(),
+        definitions: spec
+            .definitions
+            .iter()
+            .map(|d| DefinitionInfo {
+                name: d.name.clone(),
+                delta: d.delta,
+                formula: d.formula.display_with(names, dt).to_string(),
+            })
+            .collect(),
+        predicates: predicates_of(&nnf, names, dt),
+    };
+    to_js(&parsed)
+}
+
+/// A trace given by the page: column names and row-major samples.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TraceInput {
+    variables: Vec<String>,
+    data: Vec<f64>,
+}
+
+/// What [`robustness`] returns.
+#[derive(Clone, Debug, Serialize)]
+pub struct RobustnessResult {
+    /// Boolean satisfaction at `t`.
+    pub satisfied: bool,
+    /// Robustness at `t`.
+    pub robustness: f64,
+    /// Robustness at every step where it is defined.
+    pub signal: Vec<f64>,
+}
+
+/// Reorders the trace's columns into the spec's variable order (by name).
+fn trace_for(spec: &Spec, input: TraceInput) -> Result<Trace, FacadeError> {
+    let n_in = input.variables.len();
+    if n_in == 0 || !input.data.len().is_multiple_of(n_in) {
+        return Err(FacadeError::new(
+            "input",
+            format!(
+                "trace.data has {} numbers, not a multiple of the {} variables",
+                input.data.len(),
+                n_in
+            ),
+        )
+        .with_field("trace.data"));
+    }
+    let mut columns = Vec::with_capacity(spec.variables.len());
+    for name in &spec.variables {
+        let col = input
+            .variables
+            .iter()
+            .position(|v| v == name)
+            .ok_or_else(|| {
+                FacadeError::new("input", format!("the trace has no column `{name}`"))
+                    .with_field("trace.variables")
+            })?;
+        columns.push(col);
+    }
+    let steps = input.data.len() / n_in;
+    let mut data = Vec::with_capacity(steps * columns.len());
+    for row in input.data.chunks(n_in).take(steps) {
+        data.extend(columns.iter().filter_map(|&c| row.get(c).copied()));
+    }
+    Ok(Trace {
+        variables: spec.variables.clone(),
+        data,
+    })
+}
+
+/// Evaluates the specification `src` on `trace` (`{ variables, data }`, row-major) at
+/// step `t` (0 when omitted): satisfaction, robustness and the robustness signal.
+///
+/// # Errors
+/// Parse errors as in [`parse`]; `{ kind: "input" }` for a malformed trace;
+/// `{ kind: "eval" }` when the trace is too short for the formula at `t`.
+#[wasm_bindgen(js_name = robustness, unchecked_return_type = "RobustnessResult")]
+pub fn robustness(
+    src: &str,
+    #[wasm_bindgen(unchecked_param_type = "TraceInput")] trace: JsValue,
+    t: Option<usize>,
+    #[wasm_bindgen(unchecked_param_type = "ParseOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let spec = parse_spec(src, &options)?;
+    let input: TraceInput = from_js(&trace, "trace")?;
+    let trace = trace_for(&spec, input)?;
+    let t = t.unwrap_or(0);
+    let eval = |e: stl::EvalError| FacadeError::new("eval", e.to_string());
+    let result = RobustnessResult {
+        satisfied: stl::satisfied(&spec.formula, &trace, t).map_err(eval)?,
+        robustness: stl::robustness(&spec.formula, &trace, t).map_err(eval)?,
+        signal: stl::robustness_signal(&spec.formula, &trace).map_err(eval)?,
+    };
+    to_js(&result)
+}

@@ -1,0 +1,269 @@
+//! TypeScript declarations of the values that cross the boundary (appended to the
+//! generated `riskstl.d.ts`), so the package's result types are real types, not `any`.
+
+use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_STL: &str = r#"
+/** Thrown by every function on bad input (a plain object, not an Error instance). */
+export interface RiskstlError {
+  /** "parse" | "json" | "scenario" | "eval" | "risk" | "sim" | "plot" | "input" */
+  kind: string;
+  message: string;
+  /** UTF-16 offsets into the text that was passed in; 1-based line and column. */
+  span?: { start: number; end: number; line: number; column: number };
+  /** Path of the offending scenario field, e.g. "agents[1].initial_state". */
+  field?: string;
+}
+
+/** Options of parse(); every field is optional. */
+export interface ParseOptions {
+  /** Sampling period: interval endpoints in time units are divided by it (default 1). */
+  dt?: number;
+  /** Allowed variable names in this order (unknown names are errors). */
+  variables?: string[] | null;
+  /** Maximum nesting depth (default 128). */
+  max_depth?: number;
+}
+
+export interface PredicateInfo {
+  text: string;
+  negated: boolean;
+  delta: number | null;
+  origin: string | null;
+}
+
+export interface DefinitionInfo {
+  name: string;
+  delta: number | null;
+  formula: string;
+}
+
+export interface ParsedSpec {
+  variables: string[];
+  dt: number;
+  /** len(phi) in steps. */
+  horizon: number;
+  formula: string;
+  nnf: string;
+  definitions: DefinitionInfo[];
+  predicates: PredicateInfo[];
+}
+
+/** A trace: column names and row-major samples (data[t * variables.length + i]). */
+export interface TraceInput {
+  variables: string[];
+  data: number[];
+}
+
+export interface RobustnessResult {
+  satisfied: boolean;
+  robustness: number;
+  signal: number[];
+}
+"#;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_SCENARIO: &str = r#"
+/** "nominal" (Type 1) or "tightened" (Type 2: risk-tightened predicates, Lemma 1). */
+export type ControllerKind = "nominal" | "tightened";
+
+/** A bound pair [lower, upper]; null for an unbounded side. */
+export type BoundPair = [number | null, number | null];
+
+export interface MatrixDynamics {
+  states: string[];
+  inputs: string[];
+  /** A, row-major (n rows of n entries). */
+  a: number[][];
+  /** B, row-major (n rows of m entries). */
+  b: number[][];
+}
+
+export type Dynamics = "double-integrator-2d" | "single-integrator" | { matrices: MatrixDynamics };
+
+export interface Agent {
+  name?: string;
+  dynamics: Dynamics;
+  initial_state: number[];
+  input_bounds?: BoundPair[] | null;
+  state_bounds?: BoundPair[] | null;
+  position?: [number, number];
+}
+
+export type Distribution = "gaussian" | "uniform" | { "student-t": { nu: number } };
+
+export interface DisturbanceSpec {
+  distribution: Distribution;
+  variance?: number | null;
+  states?: string[] | null;
+  covariance?: number[][] | null;
+  mean?: number[] | null;
+}
+
+export interface RiskBounds {
+  default?: number | null;
+  /** delta per `let` name (overrides a `[delta = ..]` annotation). */
+  definitions?: Record<string, number>;
+}
+
+export type TighteningMethod = "dr-var" | "gauss-var" | "gauss-cvar" | "empirical";
+
+export interface TighteningSpec {
+  method?: TighteningMethod;
+  /** Seconds after which margins stop growing (null: never). */
+  saturate_after?: number | null;
+  samples?: number;
+}
+
+export interface MpcSpec {
+  horizon?: number | null;
+  encoding?: "big-m" | "convex-hull";
+}
+
+export interface GoalSpec {
+  states: string[];
+  point: number[];
+  weight: number;
+  at?: number | null;
+}
+
+export interface CostSpec {
+  input_l1?: number;
+  goals?: GoalSpec[];
+  input_quadratic?: number;
+}
+
+export interface BnbSettings {
+  node_limit?: number;
+  time_limit?: number;
+  abs_gap?: number;
+  rel_gap?: number;
+  int_tol?: number;
+  feas_tol?: number;
+  propagation_passes?: number;
+  heuristic_frequency?: number;
+  dive_lps?: number;
+  lp_max_iter?: number;
+  lp_tol?: number;
+}
+
+/** A closed-loop control problem (docs/scenario.md). Unknown fields are rejected. */
+export interface Scenario {
+  name: string;
+  description?: string;
+  model_step: number;
+  control_period: number;
+  agents: Agent[];
+  disturbance?: DisturbanceSpec | null;
+  formula: string;
+  risk_bounds?: RiskBounds;
+  tightening?: TighteningSpec;
+  mpc?: MpcSpec;
+  cost: CostSpec;
+  solver?: BnbSettings;
+  runs?: number;
+  seed?: number;
+}
+
+export interface CheckInfo {
+  name: string;
+  delta: number;
+}
+
+export interface ScenarioSummary {
+  variables: string[];
+  /** The control period (the formula's sampling period). */
+  dt: number;
+  /** len(phi) in control steps. */
+  horizon: number;
+  runs: number;
+  seed: number;
+  definitions: DefinitionInfo[];
+  predicates: PredicateInfo[];
+  checks: CheckInfo[];
+}
+
+export interface MarginEntry {
+  predicate: string;
+  step: number;
+  margin: number;
+}
+
+export interface Tightened {
+  /** The deterministic formula with margins (the core's Formula tree). */
+  formula: unknown;
+  margins: MarginEntry[];
+}
+
+export type SolveStatus = "Optimal" | "Infeasible" | "Unbounded" | "LimitReached" | "NumericalTrouble";
+export type Fallback = "relaxed-past" | "previous-plan" | "zero-input";
+
+export interface StepRecord {
+  t: number;
+  status: SolveStatus | null;
+  error?: string;
+  fallback?: Fallback;
+  solve_ms: number;
+  nodes: number;
+  warm_start: boolean;
+  input: number[];
+}
+
+export interface RunResult {
+  run: number;
+  seed: number;
+  controller: ControllerKind;
+  satisfied: boolean;
+  robustness: number;
+  subformulas: Record<string, boolean>;
+  violations: boolean[][];
+  fallbacks: number;
+  steps: StepRecord[];
+  /** Realised states at the control steps 0..=len(phi). */
+  states: number[][];
+  /** Realised states at every model step. */
+  fine_states: number[][];
+}
+
+export interface Summary {
+  count: number;
+  median: number;
+  p95: number;
+  max: number;
+  mean: number;
+}
+
+export interface ViolationStat {
+  delta: number;
+  kind: "per-step" | "per-run";
+  rate: number;
+  ci: [number, number];
+  step: number;
+  mean_rate: number;
+  checks: number;
+  within_delta: boolean;
+}
+
+export interface MonteCarloReport {
+  controller: ControllerKind;
+  runs: number;
+  satisfied: number;
+  /** 95% Wilson interval of satisfied / runs. */
+  satisfied_ci: [number, number];
+  subformulas: Record<string, number>;
+  subformulas_ci: Record<string, [number, number]>;
+  violation_rate: Record<string, ViolationStat>;
+  fallbacks: number;
+  runs_with_fallback: number;
+  solve_ms: Summary;
+  nodes: Summary;
+  robustness: Summary;
+}
+
+/** The layout of the CLI's results.json. */
+export interface ResultsSummary {
+  nominal: MonteCarloReport;
+  tightened: MonteCarloReport;
+}
+"#;
