@@ -18,13 +18,13 @@
 //!   plotters measures text through the DOM).
 
 pub mod convert;
-// pub mod experiment; (enabled once scenario/sim/plot land on main)
+pub mod experiment;
 pub mod spec;
 mod typings;
 
 use wasm_bindgen::prelude::*;
 
-// pub use experiment::{preset, preset_names, validate_scenario, Experiment};
+pub use experiment::{preset, preset_names, validate_scenario, Experiment};
 pub use spec::{parse, robustness};
 
 /// Installs the panic hook (a panic, which would be a bug, is reported on the console).

@@ -270,7 +270,9 @@ async function run() {
       return;
     }
     const wall = (performance.now() - t0) / 1000;
+    const r0 = performance.now();
     showResults(byKind, wall);
+    window.riskstl.lastRenderMs = performance.now() - r0;
     setProgress(done, total, t0, ' · done');
   } catch (err) {
     setProgress(done, total, t0, ` · failed: ${describe(err)}`);

@@ -6,8 +6,8 @@ use super::spec::{parse_error, predicates_of, DefinitionInfo, PredicateInfo};
 use crate::plot::{experiment_svg, trajectories_svg};
 use crate::risk::tighten;
 use crate::scenario::{definition_deltas, preset as core_preset, Prepared, Scenario, PRESETS};
-use crate::sim::{aggregate, run_closed_loop, run_monte_carlo, ControllerKind, ExperimentResults};
 use crate::sim::RunResult;
+use crate::sim::{aggregate, run_closed_loop, run_monte_carlo, ControllerKind, ExperimentResults};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -197,8 +197,11 @@ impl Experiment {
     pub fn tighten(&self, t0: usize) -> Result<JsValue, JsValue> {
         let p = &self.prepared;
         let d = p.control_disturbance.as_ref().ok_or_else(|| {
-            FacadeError::new("risk", "the scenario has no disturbance: nothing to tighten")
-                .with_field("disturbance")
+            FacadeError::new(
+                "risk",
+                "the scenario has no disturbance: nothing to tighten",
+            )
+            .with_field("disturbance")
         })?;
         let t = tighten(&p.formula, &p.control_system, d, &p.tightening, t0)
             .map_err(|e| FacadeError::new("risk", e.to_string()))?;
