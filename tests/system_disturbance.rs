@@ -95,6 +95,14 @@ fn validation_errors() {
     // Within tolerance: tiny negative eigenvalue and asymmetry of 1e-12 are accepted.
     let near = mat(2, 2, &[1.0, 1.0 + 1e-12, 1.0, 1.0 - 1e-12]);
     assert!(Disturbance::new(z2.clone(), near, g.clone()).is_ok());
+    // Huge entries: no overflow in the eigenvalue check.
+    let big = mat(2, 2, &[1e300, 0.0, 0.0, 1e300]);
+    assert!(Disturbance::new(z2.clone(), big, g.clone()).is_ok());
+    let big = mat(2, 2, &[1e300, 2e300, 2e300, 1e300]);
+    assert!(matches!(
+        Disturbance::new(z2.clone(), big, g.clone()),
+        Err(SystemError::NotPsd(_))
+    ));
     // nu <= 2 or non-finite.
     for nu in [2.0, 1.5, -1.0, f64::NAN, f64::INFINITY] {
         let r = Disturbance::new(
@@ -158,6 +166,11 @@ fn psd_factor_of_singular_matrices() {
     assert_eq!(s.ncols(), 2);
     assert!(max_diff(&(&s * s.transpose()), &singular_cov()) < 1e-14);
     assert_eq!(psd_factor(&DMatrix::zeros(3, 3)).unwrap().ncols(), 0);
+    // Tiny but full-rank covariances keep their rank (the cut-off is relative).
+    let tiny = singular_cov() * 1e-20 + DMatrix::identity(3, 3) * 1e-22;
+    let s = psd_factor(&tiny).unwrap();
+    assert_eq!(s.ncols(), 3);
+    assert!(max_diff(&(&s * s.transpose()), &tiny) < 1e-34);
     assert!(psd_factor(&mat(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_err());
 }
 

@@ -5,14 +5,25 @@
 //! relaxation (integrality dropped, see [`super::relax`]) gives a lower bound, which prunes
 //! the node when it is no better than the incumbent (within `abs_gap`/`rel_gap`).
 //!
-//! The search is best-bound with depth-first plunging: after a node is branched, one child
-//! is processed at once and the other goes to a priority queue ordered by the parent's
-//! bound. Branching uses pseudo-costs (average objective gain per unit of rounding, learned
-//! from every solved child; the most-fractional rule until some are known). Before each
-//! LP, row activity bounds propagate onto the integer bounds ([`super::propagate`]).
-//! Primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
-//! dive at the root and every `heuristic_frequency` nodes. A caller-supplied start is the
-//! first incumbent when it is feasible (checked with the scaled violation).
+//! Pipeline of one solve:
+//! 1. normalise (merge duplicate coefficients) and presolve at the root
+//!    ([`super::presolve`]: implied bounds, big-M coefficient tightening);
+//! 2. best-bound search with depth-first plunging: after a node is branched, one child
+//!    is processed at once, the other goes to a priority queue ordered by bound;
+//! 3. at each node: row-activity propagation ([`super::propagate`]) onto all bounds, then
+//!    the relaxation over the propagated box with node-local big-M tightening;
+//! 4. branching by pseudo-costs (gain per unit of rounding, product score), with strong
+//!    branching on candidates whose pseudo-costs are not yet reliable (their child
+//!    relaxations are kept, and a child that is infeasible is dropped at once);
+//! 5. primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
+//!    dive at the root and every `heuristic_frequency` nodes, and a caller-supplied start,
+//!    which is the first incumbent when it is feasible (scaled violation <= `feas_tol`).
+//!
+//! An unbounded root relaxation is resolved by a feasibility search (zero objective):
+//! feasible means [`SolveStatus::Unbounded`], otherwise [`SolveStatus::Infeasible`]. A
+//! relaxation that fails twice (second try with [`super::relax::LpTuning::fallback`]) is
+//! branched on without LP information; a fully fixed node that fails is "lost" and ends the
+//! solve as [`SolveStatus::NumericalTrouble`] unless the incumbent beats its bound.
 //!
 //! The MILP encodings of the paper's STL constraints (eq. (X_reform) after tightening)
 //! are the main customers; the search is deterministic (no hashing, no time-dependent
@@ -21,6 +32,7 @@
 mod heuristics;
 mod pseudocost;
 mod search;
+mod strong;
 
 use super::model::{MilpError, MilpProblem};
 use serde::{Deserialize, Serialize};
@@ -56,12 +68,20 @@ pub struct BnbSettings {
     pub int_tol: f64,
     /// Feasibility tolerance of an incumbent (row/bound violation scaled by `1 + |side|`).
     pub feas_tol: f64,
+    /// Sweeps of root presolve propagation (implied bounds, then big-M coefficient
+    /// tightening; 0 disables the presolve).
+    pub presolve_passes: usize,
     /// Sweeps of bound propagation per node (0 disables it).
     pub propagation_passes: usize,
     /// Run fix-and-solve and diving every this many nodes (0: only at the root).
     pub heuristic_frequency: usize,
     /// Maximum LPs of one dive (0 disables diving).
     pub dive_lps: usize,
+    /// Strong-branching evaluations per node (0: pure pseudo-cost branching).
+    pub strong_candidates: usize,
+    /// Pseudo-cost observations per direction after which a variable is no longer
+    /// strong-branched.
+    pub reliability: u32,
     /// Interior-point iteration limit of one relaxation.
     pub lp_max_iter: u32,
     /// Gap and feasibility tolerance of the relaxations.
@@ -77,9 +97,12 @@ impl Default for BnbSettings {
             rel_gap: 1e-4,
             int_tol: 1e-6,
             feas_tol: 1e-6,
+            presolve_passes: 50,
             propagation_passes: 5,
             heuristic_frequency: 0,
             dive_lps: 20,
+            strong_candidates: 4,
+            reliability: 1,
             lp_max_iter: 100,
             lp_tol: 1e-8,
         }

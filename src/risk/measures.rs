@@ -29,17 +29,20 @@ pub enum RiskError {
     /// Anything else invalid.
     #[error("{0}")]
     Invalid(String),
+    /// An invalid system or disturbance (from the system layer).
+    #[error(transparent)]
+    System(#[from] crate::system::SystemError),
 }
 
 /// A risk measure of Section II.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum RiskMeasure {
-    /// E[X]
+    /// `E[X]`
     Expectation,
     /// ess sup X
     WorstCase,
-    /// E[X] + λ Var[X]
+    /// `E[X] + λ Var[X]`
     MeanVariance {
         /// λ > 0
         lambda: f64,
@@ -157,7 +160,8 @@ fn mean_var(x: &[f64]) -> (f64, f64) {
 /// `N(1 − δ)` just above an integer.
 fn var_rank(n: usize, delta: f64) -> usize {
     let target = n as f64 * (1.0 - delta);
-    let k = (target - 1e-9 * n.max(1) as f64).ceil();
+    // Relative slack 1e-12 ≫ the rounding error (~1e-16) of the product.
+    let k = (target - 1e-12 * target.max(1.0)).ceil();
     (k.max(0.0) as usize).min(n)
 }
 

@@ -49,8 +49,16 @@ pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), 
     if n == 0 {
         return Ok(());
     }
-    let sym = (cov + cov.transpose()) * 0.5;
-    let min = SymmetricEigen::new(sym)
+    // Eigenvalues of the symmetric part scaled to entries in [-1, 1] (no overflow), with
+    // a bounded iteration count (no endless loop on hostile input).
+    let s = scale(cov);
+    let sym = (cov + cov.transpose()) * (0.5 / s);
+    let Some(eig) = SymmetricEigen::try_new(sym, f64::EPSILON, 10_000) else {
+        return Err(SystemError::NotPsd(format!(
+            "{what}: eigenvalue computation did not converge"
+        )));
+    };
+    let min = s * eig
         .eigenvalues
         .iter()
         .fold(f64::INFINITY, |acc, &v| acc.min(v));
@@ -64,8 +72,9 @@ pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), 
 
 /// A factor `S` with `S Sᵀ = Σ` (`n×r`, `r` the numerical rank) of a symmetric positive
 /// semidefinite `Σ`, by pivoted Cholesky: at each step the largest remaining diagonal
-/// entry is the pivot; the factorisation stops when it is at most
-/// `n·ε·max(1, max diag)`. Rows of `S` are in the original order.
+/// entry is the pivot; the factorisation stops when it is at most `n·ε·max_i Σ_ii`
+/// (relative, so tiny covariances keep their rank). Rows of `S` are in the original
+/// order.
 ///
 /// # Errors
 /// [`SystemError`] as [`check_covariance`].
@@ -83,7 +92,7 @@ pub fn psd_factor(cov: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
     check_covariance("covariance", cov, n)?;
     let sym = (cov + cov.transpose()) * 0.5;
     let mut d: Vec<f64> = (0..n).map(|i| sym[(i, i)]).collect();
-    let stop = n as f64 * f64::EPSILON * d.iter().fold(1.0_f64, |a, &v| a.max(v));
+    let stop = n as f64 * f64::EPSILON * d.iter().fold(0.0_f64, |a, &v| a.max(v));
     let mut l = DMatrix::zeros(n, n);
     let mut done = vec![false; n];
     let mut rank = 0;
@@ -131,4 +140,42 @@ pub(crate) fn sample_moments(samples: &[DVector<f64>], n: usize) -> (DVector<f64
     }
     cov /= count;
     (mean, cov)
+}
+
+/// The product `a·b` with a fixed summation order (`Σ_k a_ik b_kj`, `k` ascending,
+/// separate multiply and add).
+///
+/// nalgebra's `DMatrix * DMatrix` hands products whose dimensions all exceed 5 to
+/// `matrixmultiply`, which picks FMA/AVX kernels at run time on x86-64; those round
+/// differently from wasm32 (and from x86 CPUs without FMA). Everything that feeds margins
+/// or the MPC (prediction covariances, `Φ`, `G/H/L`, ZOH) uses this product instead, so it
+/// is bit-identical on every platform.
+/// Callers pass matching shapes (`a.ncols() == b.nrows()`); a mismatch does not panic
+/// but multiplies over the common prefix.
+pub fn matmul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let inner = a.ncols().min(b.nrows());
+    DMatrix::from_fn(a.nrows(), b.ncols(), |i, j| {
+        let mut acc = 0.0;
+        for k in 0..inner {
+            acc += a[(i, k)] * b[(k, j)];
+        }
+        acc
+    })
+}
+
+/// `a · s · aᵀ` with the fixed-order product [`matmul`].
+pub fn congruence(a: &DMatrix<f64>, s: &DMatrix<f64>) -> DMatrix<f64> {
+    matmul(&matmul(a, s), &a.transpose())
+}
+
+/// The product `a·x` with a fixed summation order (as [`matmul`]).
+pub fn matvec(a: &DMatrix<f64>, x: &DVector<f64>) -> DVector<f64> {
+    let inner = a.ncols().min(x.len());
+    DVector::from_fn(a.nrows(), |i, _| {
+        let mut acc = 0.0;
+        for k in 0..inner {
+            acc += a[(i, k)] * x[k];
+        }
+        acc
+    })
 }
