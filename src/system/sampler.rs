@@ -31,6 +31,7 @@ pub struct DisturbanceSampler {
     factor: DMatrix<f64>,
     kind: Kind,
     spare_normal: Option<f64>,
+    buf: Vec<f64>,
 }
 
 impl Disturbance {
@@ -68,6 +69,7 @@ impl Disturbance {
             factor,
             kind,
             spare_normal: None,
+            buf: Vec::new(),
         })
     }
 }
@@ -75,27 +77,31 @@ impl Disturbance {
 impl DisturbanceSampler {
     /// The next sample.
     pub fn sample(&mut self) -> DVector<f64> {
+        if let Kind::Empirical(samples) = &self.kind {
+            let n = samples.len() as u64;
+            let i = ((u128::from(self.rng.next_u64()) * u128::from(n)) >> 64) as usize;
+            return samples[i].clone();
+        }
+        let mut z = std::mem::take(&mut self.buf);
+        z.clear();
         let r = self.factor.ncols();
-        let z: Vec<f64> = match &self.kind {
-            Kind::Empirical(samples) => {
-                let n = samples.len() as u64;
-                let i = ((u128::from(self.rng.next_u64()) * u128::from(n)) >> 64) as usize;
-                return samples[i].clone();
-            }
-            Kind::Gaussian => (0..r).map(|_| self.normal()).collect(),
+        match self.kind {
+            Kind::Gaussian => z.extend((0..r).map(|_| self.normal())),
             Kind::StudentT { nu } => {
-                let nu = *nu;
-                let z: Vec<f64> = (0..r).map(|_| self.normal()).collect();
+                z.extend((0..r).map(|_| self.normal()));
                 let chi2 = 2.0 * self.gamma(nu / 2.0);
                 let k = ((nu - 2.0) / chi2).sqrt();
-                z.into_iter().map(|v| v * k).collect()
+                z.iter_mut().for_each(|v| *v *= k);
             }
             Kind::Uniform => {
                 let h = 3.0_f64.sqrt();
-                (0..r).map(|_| h * (2.0 * self.uniform() - 1.0)).collect()
+                z.extend((0..r).map(|_| h * (2.0 * self.uniform() - 1.0)));
             }
-        };
-        self.combine(&z)
+            Kind::Empirical(_) => {}
+        }
+        let out = self.combine(&z);
+        self.buf = z;
+        out
     }
 
     /// `n` samples.
