@@ -225,3 +225,37 @@ fn prediction_covariance_matches_monte_carlo() {
     system_support::assert_mean(&finals, &mean[k], &p, 5.0);
     assert_cov(&finals, &p, 3.0, 5.0);
 }
+
+#[test]
+fn coarsening_composes() {
+    // n1 then n2 steps = n1·n2 steps, for the system and for the aggregated noise.
+    let mut g = Lcg(5);
+    let a = g.mat(3, 3) * 0.7;
+    let b = g.mat(3, 2);
+    let sys = LinearSystem::new(names(&["p", "q", "r"]), names(&["u", "v"]), a, b, 0.1).unwrap();
+    let f = g.mat(3, 3);
+    let w = Disturbance::new(g.vec(3), &f * f.transpose(), NoiseModel::Gaussian).unwrap();
+    let (n1, n2) = (2, 3);
+    let once = sys.coarsen(n1 * n2).unwrap();
+    let fine_then = sys.coarsen(n1).unwrap();
+    let twice = fine_then.coarsen(n2).unwrap();
+    assert!(max_diff(once.a_at(0), twice.a_at(0)) < 1e-12);
+    assert!(max_diff(once.b_at(0), twice.b_at(0)) < 1e-12);
+    assert!((once.dt - twice.dt).abs() < 1e-15);
+    let w_once = w.coarsen(&sys, n1 * n2).unwrap();
+    let w_twice = w
+        .coarsen(&sys, n1)
+        .unwrap()
+        .coarsen(&fine_then, n2)
+        .unwrap();
+    assert!((&w_once.mean - &w_twice.mean).abs().max() < 1e-12);
+    assert!(max_diff(&w_once.cov, &w_twice.cov) < 1e-12);
+    // The coarse covariance is k·n-step prediction covariance of the fine system.
+    let k = 4;
+    let coarse_w = w.coarsen(&sys, n1).unwrap();
+    let p_coarse = fine_then
+        .prediction_covariance(&coarse_w.cov, 0, k)
+        .unwrap();
+    let p_fine = sys.prediction_covariance(&w.cov, 0, k * n1).unwrap();
+    assert!(max_diff(&p_coarse, &p_fine) < 1e-12);
+}
