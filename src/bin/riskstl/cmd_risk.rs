@@ -2,35 +2,14 @@
 //! around `riskstl::risk` (formats in docs/risk.md).
 use crate::args::{formula_text, print_json, Args};
 use crate::CliError;
-use nalgebra::{DMatrix, DVector};
 use riskstl::risk::semantics::{risk_of_violation, Atom, Polarity};
 use riskstl::risk::{
     tighten as tighten_formula, RiskMeasure, TighteningMethod, TighteningSettings,
 };
 use riskstl::stl::{Formula, ParseOptions, Trace};
-use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
+use riskstl::system::{Disturbance, LinearSystem, SystemSpec};
 use serde::Deserialize;
 use serde_json::{json, Value};
-
-/// The part of system.json the tightening needs (other fields are ignored).
-#[derive(Deserialize)]
-struct SystemFile {
-    variables: Vec<String>,
-    #[serde(default)]
-    inputs: Option<Vec<String>>,
-    #[serde(rename = "A")]
-    a: Vec<Vec<f64>>,
-    #[serde(rename = "B", default)]
-    b: Option<Vec<Vec<f64>>>,
-    dt: f64,
-    disturbance: DisturbanceFile,
-}
-
-#[derive(Deserialize)]
-struct DisturbanceFile {
-    mean: Vec<f64>,
-    cov: Vec<Vec<f64>>,
-}
 
 /// runs.json: state names and, per run, the state at each step.
 #[derive(Deserialize)]
@@ -46,60 +25,14 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &str) -> Result<T, CliError> 
     serde_json::from_str(&text).map_err(|e| CliError::user(format!("{path}: {e}")))
 }
 
-fn matrix(
-    name: &str,
-    rows: &[Vec<f64>],
-    nrows: usize,
-    ncols: usize,
-) -> Result<DMatrix<f64>, CliError> {
-    if rows.len() != nrows || rows.iter().any(|r| r.len() != ncols) {
-        return Err(CliError::user(format!(
-            "system.json: {name} must be {nrows}x{ncols}"
-        )));
-    }
-    Ok(DMatrix::from_fn(nrows, ncols, |i, j| rows[i][j]))
-}
-
+/// system.json through the system layer's `SystemSpec` (docs/system-json.md); the
+/// disturbance is required here.
 fn load_system(path: &str) -> Result<(LinearSystem, Disturbance), CliError> {
-    let f: SystemFile = read_json(path)?;
-    let n = f.variables.len();
-    if n == 0 {
-        return Err(CliError::user("system.json: no variables"));
-    }
-    if !(f.dt.is_finite() && f.dt > 0.0) {
-        return Err(CliError::user("system.json: dt must be a positive number"));
-    }
-    let a = matrix("A", &f.a, n, n)?;
-    let m = f.b.as_ref().and_then(|b| b.first()).map_or(0, Vec::len);
-    let b = matrix(
-        "B",
-        f.b.as_deref().unwrap_or(&[]),
-        if m == 0 { 0 } else { n },
-        m,
-    )?;
-    let inputs = f
-        .inputs
-        .unwrap_or_else(|| (0..m).map(|i| format!("u{i}")).collect());
-    let cov = matrix("disturbance.cov", &f.disturbance.cov, n, n)?;
-    if f.disturbance.mean.len() != n {
-        return Err(CliError::user(format!(
-            "system.json: disturbance.mean must have {n} entries"
-        )));
-    }
-    let sys = LinearSystem {
-        variables: f.variables,
-        inputs,
-        a: vec![a],
-        b: vec![if m == 0 { DMatrix::zeros(n, 0) } else { b }],
-        dt: f.dt,
-        state_bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); n],
-        input_bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); m],
-    };
-    let w = Disturbance {
-        mean: DVector::from_vec(f.disturbance.mean),
-        cov,
-        model: NoiseModel::Gaussian,
-    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::user(format!("cannot read {path}: {e}")))?;
+    let spec = SystemSpec::from_json(&text).map_err(riskstl::Error::from)?;
+    let (sys, w) = spec.build().map_err(riskstl::Error::from)?;
+    let w = w.ok_or_else(|| CliError::user(format!("{path}: no disturbance given")))?;
     Ok((sys, w))
 }
 
@@ -116,7 +49,7 @@ fn read_formula(arg: &str, variables: &[String], dt: f64) -> Result<Formula, Cli
         variables: Some(variables.to_vec()),
         ..ParseOptions::default()
     };
-    let spec = riskstl::stl::parse(&text, &opts).map_err(riskstl::Error::from)?;
+    let spec = riskstl::stl::parse(&text, &opts).map_err(|e| CliError::user(e.render(&text)))?;
     Ok(spec.formula.nnf())
 }
 
@@ -181,7 +114,8 @@ pub fn tighten(argv: &[String]) -> Result<(), CliError> {
         samples: count("samples", 10_000)? as usize,
     };
     let out = tighten_formula(&formula, &sys, &w, &settings, 0).map_err(risk_err)?;
-    let mut v = json!({ "formula": out.formula.to_string(), "margins": out.margins });
+    let text = out.formula.display_with(&sys.variables, dt).to_string();
+    let mut v = json!({ "formula": text, "margins": out.margins });
     if args.flag("ast") {
         // The text cannot carry margin vectors; the AST (with them) can be fed back.
         v["ast"] = serde_json::to_value(&out.formula).map_err(|e| CliError::user(e.to_string()))?;
@@ -216,7 +150,7 @@ fn measure(args: &Args) -> Result<RiskMeasure, CliError> {
     })
 }
 
-fn load_runs(path: &str) -> Result<Vec<Trace>, CliError> {
+fn load_runs(path: &str) -> Result<(Vec<String>, Vec<Trace>), CliError> {
     let f: RunsFile = read_json(path)?;
     let n = f.variables.len();
     let mut out = Vec::with_capacity(f.runs.len());
@@ -233,7 +167,7 @@ fn load_runs(path: &str) -> Result<Vec<Trace>, CliError> {
             data,
         });
     }
-    Ok(out)
+    Ok((f.variables, out))
 }
 
 /// A number, or the string "inf" / "-inf" (JSON has no infinities).
@@ -247,12 +181,13 @@ fn number(v: f64) -> Value {
     }
 }
 
-fn atom_json(a: &Atom) -> Value {
+fn atom_json(a: &Atom, names: &[String], dt: f64) -> Value {
     let written = match a.polarity {
         Polarity::Positive => Formula::Pred(a.predicate.clone()),
         Polarity::Negative => Formula::NotPred(a.predicate.clone()),
     };
-    json!({ "predicate": written.to_string(), "step": a.step, "polarity": a.polarity })
+    let text = written.display_with(names, dt).to_string();
+    json!({ "predicate": text, "step": a.step, "polarity": a.polarity })
 }
 
 /// `risk FORMULA --runs R.json --measure M --delta D [--lambda L] [--dt D] [--t T]`
@@ -262,16 +197,9 @@ pub fn risk(argv: &[String]) -> Result<(), CliError> {
     let path = args
         .get("runs")
         .ok_or_else(|| CliError::user("--runs R.json is required"))?;
-    let runs = load_runs(path)?;
-    let variables = runs
-        .first()
-        .map(|r| r.variables.clone())
-        .unwrap_or_default();
-    let formula = read_formula(
-        one_formula(&args)?,
-        &variables,
-        args.get_f64("dt")?.unwrap_or(1.0),
-    )?;
+    let (variables, runs) = load_runs(path)?;
+    let dt = args.get_f64("dt")?.unwrap_or(1.0);
+    let formula = read_formula(one_formula(&args)?, &variables, dt)?;
     let m = measure(&args)?;
     let t = match args.get("t") {
         None => 0,
@@ -280,5 +208,6 @@ pub fn risk(argv: &[String]) -> Result<(), CliError> {
             .map_err(|_| CliError::user(format!("--t: '{v}' is not a step")))?,
     };
     let r = risk_of_violation(&formula, &runs, &m, t).map_err(risk_err)?;
-    print_json(&json!({ "value": number(r.value), "atom": r.atom.as_ref().map(atom_json) }))
+    let atom = r.atom.as_ref().map(|a| atom_json(a, &variables, dt));
+    print_json(&json!({ "value": number(r.value), "atom": atom }))
 }
