@@ -266,10 +266,12 @@ fn random_milps_match_brute_force() {
 
 #[test]
 fn random_milps_match_with_a_start_and_without_heuristics() {
-    // Same problems, heuristics/propagation off and the brute-force optimum unknown to
+    // Same problems, presolve/propagation/strong branching/heuristics off and the brute-force optimum unknown to
     // the solver: the answers must not depend on these switches.
     let plain = BranchAndBound::new(BnbSettings {
+        presolve_passes: 0,
         propagation_passes: 0,
+        strong_candidates: 0,
         dive_lps: 0,
         ..tight_settings()
     });
