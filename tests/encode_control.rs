@@ -7,7 +7,7 @@ use riskstl::milp::encode::{
     encode, paper_first_step, DisjunctionEncoding, EncodeMode, EncodeSettings, GoalCost,
     HorizonProblem, StlCost,
 };
-use riskstl::milp::{MilpError, VarKind};
+use riskstl::milp::{BranchAndBound, MilpError, MilpSolver, SolveStatus, VarKind};
 use riskstl::stl::{Formula, Interval};
 
 fn iv(a: usize, b: usize) -> Interval {
@@ -50,7 +50,23 @@ fn integrator_optimum(f: &Formula, horizon: usize, cost: &StlCost, s: &EncodeSet
         horizon,
         offset: None,
     };
-    solve_milp(&encode(&p, cost, s).unwrap().problem)
+    let m = encode(&p, cost, s).unwrap();
+    let ours = solve_milp(&m.problem);
+    // The crate's branch and bound agrees (status and objective).
+    let sol = BranchAndBound::default().solve(&m.problem, None).unwrap();
+    match &ours {
+        Outcome::Optimal(v, _) => {
+            assert_eq!(sol.status, SolveStatus::Optimal);
+            assert!((sol.objective.unwrap() - v).abs() < 1e-5, "{sol:?} vs {v}");
+            // The optimal plan's warm start is feasible and keeps its objective.
+            let x = sol.x.unwrap();
+            let w = m.warm_start(&m.states(&x), &m.inputs(&x));
+            let w = w.expect("warm start of an optimal plan");
+            assert!(m.problem.objective_value(&w) <= v + 1e-5);
+        }
+        Outcome::Infeasible => assert_eq!(sol.status, SolveStatus::Infeasible),
+    }
+    ours
 }
 
 fn assert_opt(o: Outcome, expect: f64) {

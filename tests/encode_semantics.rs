@@ -10,7 +10,25 @@ use riskstl::milp::encode::{
     encode, DisjunctionEncoding, EncodeMode, EncodeSettings, HorizonProblem, StlCost, StlMilp,
 };
 use riskstl::milp::MilpError;
-use riskstl::stl::Formula;
+use riskstl::stl::{robustness, satisfied, Formula, Trace};
+
+/// The crate's evaluator on the same trace, checked against the naive one; returns
+/// `(satisfied, robustness)`.
+fn reference(f: &Formula, tr: &[Vec<f64>]) -> (bool, f64) {
+    let names: Vec<String> = (0..tr[0].len()).map(|i| format!("x{i}")).collect();
+    let trace = Trace::from_rows(names, tr).unwrap();
+    let (b, r) = (
+        satisfied(f, &trace, 0).unwrap(),
+        robustness(f, &trace, 0).unwrap(),
+    );
+    assert_eq!(b, sat(f, tr, 0), "stl::satisfied vs naive on {f:?}");
+    let naive = rho(f, tr, 0);
+    assert!(
+        r == naive || (r - naive).abs() < 1e-12,
+        "stl::robustness {r} vs naive {naive}"
+    );
+    (b, r)
+}
 
 /// How the trace is imposed.
 #[derive(Clone, Copy, Debug)]
@@ -77,7 +95,7 @@ fn check_satisfy(seed: u64, fix: Fix, enc: DisjunctionEncoding) {
     for (k, (f, tr)) in cases(seed, 60).iter().enumerate() {
         let m = build(f, tr, fix, &settings(enc, EncodeMode::Satisfy, false)).unwrap();
         let feasible = matches!(solve_milp(&m.problem), Outcome::Optimal(..));
-        let truth = sat(f, tr, 0);
+        let truth = reference(f, tr).0;
         n_sat += truth as usize;
         assert_eq!(
             feasible,
@@ -121,7 +139,7 @@ fn satisfy_hull_matches_semantics() {
 fn check_robustness(seed: u64, fix: Fix, neg: bool) {
     let mut checked = 0;
     for (k, (f, tr)) in cases(seed, 50).iter().enumerate() {
-        let expect = rho(f, tr, 0);
+        let expect = reference(f, tr).1;
         if !expect.is_finite() {
             continue; // ⊤ / ⊥ decide the formula: robustness ±inf
         }
@@ -183,7 +201,7 @@ fn until_release_edges() {
             Formula::Release(iv, Box::new(l), Box::new(r))
         };
         let tr = g.trace(len(&f) + 1);
-        let truth = sat(&f, &tr, 0);
+        let (truth, expect) = reference(&f, &tr);
         n_sat += truth as usize;
         for enc in [DisjunctionEncoding::BigM, DisjunctionEncoding::ConvexHull] {
             let m = build(
@@ -204,7 +222,6 @@ fn until_release_edges() {
             &settings(DisjunctionEncoding::BigM, mode, true),
         )
         .unwrap();
-        let expect = rho(&f, &tr, 0);
         if expect == f64::INFINITY {
             continue; // decided true: r unbounded
         }
