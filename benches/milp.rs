@@ -4,6 +4,8 @@
 //! `scripts/bench-highs.py` (HiGHS on the same files, with the ratio).
 //!
 //! Run: `cargo bench --bench milp` (release). Short: each problem is solved 3 times.
+//! `MILP_BENCH_SCALING=1` adds nodes/time versus horizon; `MILP_BENCH_ABLATION_2X16=1`
+//! the settings ablation on the two-agent problem.
 
 use riskstl::milp::clock::Clock;
 use riskstl::milp::mps::write_mps;
@@ -62,6 +64,9 @@ fn main() {
     json.push('}');
     lp_timing(&problems[1].1);
     ablation(&problems[1].1);
+    if std::env::var("MILP_BENCH_SCALING").is_ok() {
+        scaling();
+    }
     if std::env::var("MILP_BENCH_ABLATION_2X16").is_ok() {
         ablation(&problems[2].1);
     }
@@ -171,6 +176,28 @@ fn lp_timing(p: &MilpProblem) {
             "  {} root LP {name:<18} {:.3} ms  bound {bound:.6}",
             p.name,
             c.millis() / 30.0
+        );
+    }
+}
+
+/// Nodes and time versus horizon (1 agent, 10 s limit each).
+fn scaling() {
+    let solver = BranchAndBound::new(BnbSettings {
+        time_limit: 10.0,
+        ..BnbSettings::default()
+    });
+    for steps in [16, 18, 20, 24] {
+        let p = avoid_reach(1, steps);
+        let sol = solver.solve(&p, None).expect("valid");
+        println!(
+            "  scaling 1 agent {steps} steps: int {} {:?} obj {:?} bound {:.4} nodes {} lps {} {:.3} s",
+            p.n_integer(),
+            sol.status,
+            sol.objective,
+            sol.best_bound,
+            sol.nodes,
+            sol.lp_count,
+            sol.time_ms / 1000.0
         );
     }
 }
