@@ -53,8 +53,14 @@ impl Rng {
     }
 }
 
+/// The reach-avoid preset with a node limit instead of a wall-time limit (so results
+/// depend only on the seed, not on how fast the machine is) and a short formula horizon
+/// kept as is.
 fn reach_avoid() -> Experiment {
-    Experiment::new(wasm::preset("reach-avoid").unwrap()).unwrap()
+    let mut s = val(&wasm::preset("reach-avoid").unwrap());
+    s["solver"]["time_limit"] = json!(1e9);
+    s["solver"]["node_limit"] = json!(100);
+    Experiment::new(js(&s)).unwrap()
 }
 
 #[wasm_bindgen_test]

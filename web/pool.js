@@ -78,12 +78,13 @@ export class WorkerPool {
             onProgress(done, total);
             dispatch(w);
           } else if (m.type === 'error') {
-            this.cancel();
+            // A failed run (e.g. a wasm trap) leaves its instance unusable: drop the workers.
+            this.stop(true);
             reject(m.error);
           }
         };
         w.onerror = (ev) => {
-          this.cancel();
+          this.stop(true);
           reject({ kind: 'internal', message: ev.message || 'worker crashed' });
         };
         dispatch(w);
@@ -94,14 +95,19 @@ export class WorkerPool {
 
   /** Stops the current runAll (it resolves to null) and terminates busy workers. */
   cancel() {
+    this.stop(false);
+    if (this.finish) this.finish(null);
+  }
+
+  /** Stops handing out work; terminates busy workers (all workers when `all`). */
+  stop(all) {
     this.cancelled = true;
     this.workers = this.workers.filter((w) => {
-      if (w.busy) {
+      if (all || w.busy) {
         w.terminate();
         return false;
       }
       return true;
     });
-    if (this.finish) this.finish(null);
   }
 }

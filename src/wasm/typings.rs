@@ -141,9 +141,12 @@ export interface BnbSettings {
   rel_gap?: number;
   int_tol?: number;
   feas_tol?: number;
+  presolve_passes?: number;
   propagation_passes?: number;
   heuristic_frequency?: number;
   dive_lps?: number;
+  strong_candidates?: number;
+  reliability?: number;
   lp_max_iter?: number;
   lp_tol?: number;
 }

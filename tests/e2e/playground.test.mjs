@@ -10,6 +10,10 @@ import { diffResults } from './compare.mjs';
 const RUNS = Number(process.env.RUNS || 10);
 const SEED = Number(process.env.SEED || 7);
 const NATIVE = process.env.NATIVE_RESULTS;
+// The scenario JSON to run (scripts/test-web passes the paper preset with its wall-time
+// solver limit replaced by a node limit, so both sides compute the same numbers);
+// default: the paper preset as built in.
+const SCENARIO = process.env.SCENARIO_FILE ? readFileSync(process.env.SCENARIO_FILE, 'utf8') : null;
 const SHOTS = process.env.SHOTS || join(ROOT, 'target', 'e2e');
 mkdirSync(SHOTS, { recursive: true });
 
@@ -97,6 +101,16 @@ let webResult = null;
 await t.run(`paper preset, ${RUNS} runs per type, seed ${SEED}: progress advances, SVG and summary appear`, async () => {
   await page.selectOption('[data-testid=preset]', 'paper');
   await page.click('#load-preset');
+  if (SCENARIO) {
+    await page.fill('[data-testid=scenario-json]', SCENARIO);
+    // Wait until the (debounced) editor has taken the file's scenario.
+    await page.waitForFunction(
+      (solver) => window.riskstl.state.scenario && JSON.stringify(window.riskstl.state.scenario.solver) === solver &&
+        document.querySelector('[data-testid=scenario-error]').textContent === '',
+      JSON.stringify(JSON.parse(SCENARIO).solver),
+      { timeout: 5000 },
+    );
+  }
   await setNumber('runs', RUNS);
   await setNumber('seed', SEED);
   await page.check('input[name=mode][value=both]');
@@ -109,11 +123,11 @@ await t.run(`paper preset, ${RUNS} runs per type, seed ${SEED}: progress advance
       return { value: p.value, max: p.max, text: document.querySelector('[data-testid=progress-text]').textContent };
     });
     if (!seen.length || seen[seen.length - 1].value !== v.value) seen.push(v);
-    if (v.text.includes('done') || v.text.includes('failed')) break;
+    if (/done|failed|cancelled/.test(v.text)) break;
     await new Promise((r) => setTimeout(r, 50));
   }
   const last = seen[seen.length - 1];
-  assert(!last.text.includes('failed'), `run failed: ${last.text}`);
+  assert(last.text.includes('done'), `run did not finish: ${last.text}`);
   assert(last.value === 2 * RUNS && last.max === 2 * RUNS, `progress ends at ${2 * RUNS}/${2 * RUNS}: ${JSON.stringify(last)}`);
   const values = seen.map((s) => s.value);
   assert(values.every((v, i) => i === 0 || v > values[i - 1]), `progress is monotone: ${values}`);
@@ -154,13 +168,13 @@ await t.run('the URL hash reproduces the state', async () => {
   await ready(other);
   assert((await other.inputValue('[data-testid=seed]')) === String(SEED), 'seed restored');
   assert((await other.inputValue('[data-testid=runs]')) === String(RUNS), 'runs restored');
-  assert((await other.inputValue('[data-testid=formula]')) === original, 'formula restored');
+  assert((await other.inputValue('[data-testid=formula]')) === (await page.inputValue('[data-testid=formula]')), 'formula restored');
   await other.close();
 });
 
 await t.run('Cancel stops a long run', async () => {
   const before = await page.evaluate(() => window.riskstl.lastResult);
-  await setNumber('runs', 500);
+  await setNumber('runs', 200);
   await page.click('[data-testid=run]');
   await page.waitForFunction(() => document.querySelector('[data-testid=progress]').value >= 1, null, { timeout: 120000 });
   await page.click('[data-testid=cancel]');
