@@ -15,11 +15,15 @@ fn main() {
         ..BnbSettings::default()
     });
     let full = BranchAndBound::new(BnbSettings {
-        time_limit: 30.0,
+        time_limit: 10.0,
         ..BnbSettings::default()
     });
     for tightened in [false, true] {
-        for enc in [DisjunctionEncoding::BigM, DisjunctionEncoding::ConvexHull] {
+        for enc in [
+            DisjunctionEncoding::BigM,
+            DisjunctionEncoding::ConvexHull,
+            DisjunctionEncoding::TrajectoryHull,
+        ] {
             let m = match paper_first_step(enc, tightened) {
                 Ok(m) => m,
                 Err(e) => {

@@ -82,7 +82,11 @@ fn assert_opt(o: Outcome, expect: f64) {
 #[test]
 fn integrator_reach_costs_the_distance() {
     // Reaching x >= d needs Σ|u| >= d (triangle inequality) and u = 1 steps achieve it.
-    let both = [DisjunctionEncoding::BigM, DisjunctionEncoding::ConvexHull];
+    let both = [
+        DisjunctionEncoding::BigM,
+        DisjunctionEncoding::ConvexHull,
+        DisjunctionEncoding::TrajectoryHull,
+    ];
     for enc in both {
         let s = EncodeSettings {
             disjunction: enc,

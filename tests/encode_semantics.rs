@@ -136,6 +136,11 @@ fn satisfy_hull_matches_semantics() {
     check_satisfy(3, Fix::Pinned, DisjunctionEncoding::ConvexHull);
 }
 
+#[test]
+fn satisfy_trajectory_hull_matches_semantics() {
+    check_satisfy(8, Fix::Pinned, DisjunctionEncoding::TrajectoryHull);
+}
+
 fn check_robustness(seed: u64, fix: Fix, neg: bool) {
     let mut checked = 0;
     for (k, (f, tr)) in cases(seed, 50).iter().enumerate() {
@@ -203,7 +208,11 @@ fn until_release_edges() {
         let tr = g.trace(len(&f) + 1);
         let (truth, expect) = reference(&f, &tr);
         n_sat += truth as usize;
-        for enc in [DisjunctionEncoding::BigM, DisjunctionEncoding::ConvexHull] {
+        for enc in [
+            DisjunctionEncoding::BigM,
+            DisjunctionEncoding::ConvexHull,
+            DisjunctionEncoding::TrajectoryHull,
+        ] {
             let m = build(
                 &f,
                 &tr,

@@ -43,8 +43,14 @@ pub enum DisjunctionEncoding {
     /// Big-M with per-constraint M from interval bounds.
     #[default]
     BigM,
-    /// Convex-hull (extended) formulation.
+    /// Convex-hull (extended) formulation of disjunctions of polyhedra: the local hull
+    /// of the used state variables for disjunctions at one step (∨ of predicates), the
+    /// hull of whole disaggregated trajectories with their dynamics for disjunctions
+    /// across steps (F, U of polyhedra). Satisfy mode only (big-M in robustness mode).
     ConvexHull,
+    /// The trajectory hull for disjunctions across steps, big-M for disjunctions at one
+    /// step (a smaller LP with the same root bound on the paper's problem).
+    TrajectoryHull,
 }
 
 /// Satisfaction constraints only, or robustness maximisation.

@@ -59,22 +59,27 @@ impl Encoder<'_> {
             }
             disjuncts.push(leaves.into_iter().map(|(p, neg)| (p, t, neg)).collect());
         }
-        // Columns: (program variable, box) of every state variable used.
-        let mut cols: Vec<(usize, f64, f64)> = Vec::new();
-        for d in &disjuncts {
-            for &(p, t, _) in d {
-                for &(i, _) in &p.coeffs {
-                    let v = self.state_vars[t][i];
-                    let (lo, hi) = self.bounds.boxes[t][i];
-                    if !lo.is_finite() || !hi.is_finite() {
-                        return Ok(false);
-                    }
-                    if !cols.iter().any(|c| c.0 == v) {
-                        cols.push((v, lo, hi));
-                    }
-                }
+        // Disjuncts at different steps (F, U): disaggregate the whole trajectory and its
+        // dynamics, so each copy is a dynamically feasible plan meeting its disjunct.
+        let multi_step = items.iter().any(|&(_, t)| t != items[0].1);
+        let cols = if multi_step {
+            match self.trajectory_cols() {
+                Some(c) => c,
+                None => return Ok(false),
             }
-        }
+        } else {
+            match self.local_cols(&disjuncts) {
+                Some(c) => c,
+                None => return Ok(false),
+            }
+        };
+        // Trajectory copies: the scaled input boxes and the dynamics make a copy vanish
+        // with its λ, so the scaled state-box rows are left out (a weaker, smaller LP).
+        let unscaled = if multi_step {
+            (self.p.horizon - self.t0) * self.p.system.n_states()
+        } else {
+            0
+        };
         let chosen = self.first_true(items, ind);
         let mut links: Vec<Vec<(usize, f64)>> =
             cols.iter().map(|&(v, _, _)| vec![(v, 1.0)]).collect();
@@ -83,7 +88,17 @@ impl Encoder<'_> {
             let on = if chosen == Some(k) { 1.0 } else { 0.0 };
             let lam = self.var(format!("{tag}-hull#{k}"), VarKind::Binary, 0.0, 1.0, on);
             lambdas.push((lam, 1.0));
-            let copies = self.hull_copies(&cols, &format!("{tag}-hull#{k}"), (lam, 1.0), 0.0, on);
+            let copies = self.hull_copies(
+                &cols,
+                &format!("{tag}-hull#{k}"),
+                (lam, 1.0),
+                0.0,
+                on,
+                unscaled,
+            );
+            if multi_step {
+                self.hull_dynamics(&copies, &format!("{tag}-hull#{k}"), (lam, 1.0), 0.0);
+            }
             for (c, link) in copies.iter().zip(links.iter_mut()) {
                 link.push((*c, -1.0));
             }
@@ -111,7 +126,11 @@ impl Encoder<'_> {
                 (z, -1.0),
                 1.0,
                 1.0 - ind.value,
+                unscaled,
             );
+            if multi_step {
+                self.hull_dynamics(&copies, &format!("{tag}-hull-off"), (z, -1.0), 1.0);
+            }
             for (c, link) in copies.iter().zip(links.iter_mut()) {
                 link.push((*c, -1.0));
             }
@@ -131,6 +150,90 @@ impl Encoder<'_> {
         Ok(true)
     }
 
+    /// `(variable, lo, hi)` of the state variables the disjuncts use, or `None` when one
+    /// is unbounded.
+    fn local_cols(
+        &self,
+        disjuncts: &[Vec<(&Predicate, usize, bool)>],
+    ) -> Option<Vec<(usize, f64, f64)>> {
+        let mut cols: Vec<(usize, f64, f64)> = Vec::new();
+        for d in disjuncts {
+            for &(p, t, _) in d {
+                for &(i, _) in &p.coeffs {
+                    let v = self.state_vars[t][i];
+                    let (lo, hi) = self.bounds.boxes[t][i];
+                    if !lo.is_finite() || !hi.is_finite() {
+                        return None;
+                    }
+                    if !cols.iter().any(|c| c.0 == v) {
+                        cols.push((v, lo, hi));
+                    }
+                }
+            }
+        }
+        Some(cols)
+    }
+
+    /// All free states (steps `t0+1..=horizon`, in order) then all inputs, with their
+    /// boxes, or `None` when one is unbounded.
+    fn trajectory_cols(&self) -> Option<Vec<(usize, f64, f64)>> {
+        let mut cols = Vec::new();
+        for t in self.t0 + 1..=self.p.horizon {
+            for (i, &v) in self.state_vars[t].iter().enumerate() {
+                let (lo, hi) = self.bounds.boxes[t][i];
+                cols.push((v, lo, hi));
+            }
+        }
+        for row in &self.input_vars {
+            for (j, &v) in row.iter().enumerate() {
+                let (lo, hi) = self.p.system.input_bounds[j];
+                cols.push((v, lo, hi));
+            }
+        }
+        cols.iter()
+            .all(|c| c.1.is_finite() && c.2.is_finite())
+            .then_some(cols)
+    }
+
+    /// The dynamics on trajectory copies (laid out as [`Self::trajectory_cols`]) scaled
+    /// by `μ = coef * var + constant`: `x^k_{t+1} = A x^k_t + B u^k_t + (w̄ [+ A x_{t0}]) μ`.
+    fn hull_dynamics(
+        &mut self,
+        copies: &[usize],
+        name: &str,
+        (var, coef): (usize, f64),
+        constant: f64,
+    ) {
+        let sys = self.p.system;
+        let (n, m, t0) = (sys.n_states(), sys.n_inputs(), self.t0);
+        let n_state_cols = (self.p.horizon - t0) * n;
+        for t in t0..self.p.horizon {
+            let (a, b) = (sys.a_at(t), sys.b_at(t));
+            for i in 0..n {
+                let mut coeffs = vec![(copies[(t - t0) * n + i], 1.0)];
+                let mut k_i = self.p.offset.map_or(0.0, |o| o[i]);
+                for j in 0..n {
+                    if a[(i, j)] == 0.0 {
+                        continue;
+                    }
+                    if t == t0 {
+                        k_i += a[(i, j)] * self.p.past[t0][j];
+                    } else {
+                        coeffs.push((copies[(t - t0 - 1) * n + j], -a[(i, j)]));
+                    }
+                }
+                for k in 0..m {
+                    if b[(i, k)] != 0.0 {
+                        coeffs.push((copies[n_state_cols + (t - t0) * m + k], -b[(i, k)]));
+                    }
+                }
+                coeffs.push((var, -k_i * coef));
+                self.prob
+                    .add_eq(format!("{name}.dyn[{t}][{i}]"), coeffs, k_i * constant);
+            }
+        }
+    }
+
     /// Copies `x^k_j` with `lo_j μ <= x^k_j <= hi_j μ` for the scale
     /// `μ = coef * var + constant`; `mu_value` is `μ` in a valuation pass.
     fn hull_copies(
@@ -140,6 +243,7 @@ impl Encoder<'_> {
         (var, coef): (usize, f64),
         constant: f64,
         mu_value: f64,
+        unscaled: usize,
     ) -> Vec<usize> {
         let mut out = Vec::with_capacity(cols.len());
         for (j, &(v, lo, hi)) in cols.iter().enumerate() {
@@ -151,6 +255,10 @@ impl Encoder<'_> {
                 hi.max(0.0),
                 val,
             );
+            if j < unscaled {
+                out.push(c);
+                continue;
+            }
             // c - lo * mu >= 0 and c - hi * mu <= 0.
             self.prob.add_ge(
                 format!("{name}.lo{j}"),

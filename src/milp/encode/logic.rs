@@ -196,10 +196,13 @@ impl Encoder<'_> {
             1 => return self.imply(live[0].0, live[0].1, ind),
             _ => {}
         }
-        if self.settings.disjunction == DisjunctionEncoding::ConvexHull
-            && self.r.var.is_none()
-            && self.try_hull(&live, ind, tag)?
-        {
+        let multi_step = live.iter().any(|&(_, t)| t != live[0].1);
+        let hull = match self.settings.disjunction {
+            DisjunctionEncoding::BigM => false,
+            DisjunctionEncoding::ConvexHull => true,
+            DisjunctionEncoding::TrajectoryHull => multi_step,
+        };
+        if hull && self.r.var.is_none() && self.try_hull(&live, ind, tag)? {
             return Ok(());
         }
         let chosen = self.first_true(&live, ind);
