@@ -14,7 +14,11 @@
 //! where `r <= ρ(φ, 0)` is encoded with binaries only where a disjunction needs them
 //! (Raman et al. 2014, stlpy's "fewer binaries"; see `logic`), big-M values from
 //! interval bounds of the state box and the reachable set (see `bounds`), and
-//! optionally the convex-hull formulation of disjunctions of polyhedra (see `hull`).
+//! optionally the convex-hull formulation of disjunctions of polyhedra (see `hull`:
+//! local hulls for disjunctions at one step, disaggregated trajectories with their
+//! dynamics for disjunctions across steps such as `F[a,b]` of a region). On the paper's
+//! first MPC step the root relaxation bound is 3.75 with big-M and 10.79 with the
+//! trajectory hull, against an optimum of 13.06 (`cargo bench --bench encode`).
 //! Predicates at the fixed steps `t <= t0` are constants and are folded, so the whole
 //! formula is always encoded over its full length as BluSTL does.
 //!
@@ -24,6 +28,7 @@
 
 mod bounds;
 mod builder;
+mod cost;
 mod hull;
 mod logic;
 mod paper;

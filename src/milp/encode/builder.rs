@@ -3,11 +3,10 @@
 //!
 //! Variables: `x_t` for `t = 0..=horizon` (fixed to `past` for `t <= t0`, bounded by
 //! the state box after), `u_t` for `t = t0..horizon` in the input box, and the rows
-//! `x_{t+1} = A_t x_t + B_t u_t + w̄` for `t >= t0` (eq. x_det_sys). The cost's 1-norms
-//! are the standard epigraph reformulations `s >= ±u`, `d >= ±(x_i - g_i)`.
+//! `x_{t+1} = A_t x_t + B_t u_t + w̄` for `t >= t0` (eq. x_det_sys).
 
 use super::bounds::{propagate, Iv, RhoBounds};
-use super::{EncodeMode, EncodeSettings, HorizonProblem, StlCost};
+use super::{EncodeMode, EncodeSettings, HorizonProblem};
 use crate::milp::model::{MilpError, MilpProblem, VarKind};
 use crate::stl::Formula;
 
@@ -360,101 +359,6 @@ impl<'p> Encoder<'p> {
             value,
         };
         self.robustness_var = Some(v);
-        Ok(())
-    }
-
-    /// Add the cost of [`StlCost`].
-    pub(crate) fn add_cost(&mut self, cost: &StlCost) -> Result<(), MilpError> {
-        let sys = self.p.system;
-        for (name, w) in [
-            ("input_l1", cost.input_l1),
-            ("input_quadratic", cost.input_quadratic),
-        ] {
-            if !w.is_finite() || w < 0.0 {
-                return Err(MilpError::Encoding(format!(
-                    "cost weight {name} = {w} must be finite and >= 0"
-                )));
-            }
-        }
-        if cost.input_l1 > 0.0 {
-            for k in 0..self.input_vars.len() {
-                for j in 0..sys.n_inputs() {
-                    let u = self.input_vars[k][j];
-                    let val = self.value_of(u).abs();
-                    let s = self.var(
-                        format!("abs_u[{}][{j}]", self.t0 + k),
-                        VarKind::Continuous,
-                        0.0,
-                        f64::INFINITY,
-                        val,
-                    );
-                    self.prob.add_ge(
-                        format!("abs_u+[{}][{j}]", self.t0 + k),
-                        vec![(s, 1.0), (u, -1.0)],
-                        0.0,
-                    );
-                    self.prob.add_ge(
-                        format!("abs_u-[{}][{j}]", self.t0 + k),
-                        vec![(s, 1.0), (u, 1.0)],
-                        0.0,
-                    );
-                    self.prob.objective.push((s, cost.input_l1));
-                }
-            }
-        }
-        if cost.input_quadratic > 0.0 {
-            for row in &self.input_vars {
-                for &u in row {
-                    self.prob.quadratic.push((u, u, 2.0 * cost.input_quadratic));
-                }
-            }
-        }
-        for (g_idx, g) in cost.goals.iter().enumerate() {
-            self.add_goal(g_idx, g)?;
-        }
-        Ok(())
-    }
-
-    fn add_goal(&mut self, g_idx: usize, g: &super::GoalCost) -> Result<(), MilpError> {
-        let n = self.p.system.n_states();
-        let step = g.step.unwrap_or(self.p.horizon);
-        if step > self.p.horizon
-            || g.variables.len() != g.point.len()
-            || g.variables.iter().any(|&i| i >= n)
-            || !g.weight.is_finite()
-            || g.weight < 0.0
-            || g.point.iter().any(|v| !v.is_finite())
-        {
-            return Err(MilpError::Encoding(format!(
-                "goal cost {g_idx}: step beyond the horizon, mismatched lengths, bad index or non-finite value"
-            )));
-        }
-        for (&i, &gi) in g.variables.iter().zip(&g.point) {
-            if step <= self.t0 {
-                self.prob.objective_offset += g.weight * (self.p.past[step][i] - gi).abs();
-                continue;
-            }
-            let x = self.state_vars[step][i];
-            let val = (self.value_of(x) - gi).abs();
-            let d = self.var(
-                format!("goal{g_idx}[{step}][{i}]"),
-                VarKind::Continuous,
-                0.0,
-                f64::INFINITY,
-                val,
-            );
-            self.prob.add_ge(
-                format!("goal{g_idx}+[{step}][{i}]"),
-                vec![(d, 1.0), (x, -1.0)],
-                -gi,
-            );
-            self.prob.add_ge(
-                format!("goal{g_idx}-[{step}][{i}]"),
-                vec![(d, 1.0), (x, 1.0)],
-                gi,
-            );
-            self.prob.objective.push((d, g.weight));
-        }
         Ok(())
     }
 
