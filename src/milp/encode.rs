@@ -14,7 +14,11 @@
 //! where `r <= ρ(φ, 0)` is encoded with binaries only where a disjunction needs them
 //! (Raman et al. 2014, stlpy's "fewer binaries"; see `logic`), big-M values from
 //! interval bounds of the state box and the reachable set (see `bounds`), and
-//! optionally the convex-hull formulation of disjunctions of polyhedra (see `hull`).
+//! optionally the convex-hull formulation of disjunctions of polyhedra (see `hull`:
+//! local hulls for disjunctions at one step, disaggregated trajectories with their
+//! dynamics for disjunctions across steps such as `F[a,b]` of a region). On the paper's
+//! first MPC step the root relaxation bound is 3.75 with big-M and 10.79 with the
+//! trajectory hull, against an optimum of 13.06 (`cargo bench --bench encode`).
 //! Predicates at the fixed steps `t <= t0` are constants and are folded, so the whole
 //! formula is always encoded over its full length as BluSTL does.
 //!
@@ -24,6 +28,7 @@
 
 mod bounds;
 mod builder;
+mod cost;
 mod hull;
 mod logic;
 mod paper;
@@ -43,8 +48,14 @@ pub enum DisjunctionEncoding {
     /// Big-M with per-constraint M from interval bounds.
     #[default]
     BigM,
-    /// Convex-hull (extended) formulation.
+    /// Convex-hull (extended) formulation of disjunctions of polyhedra: the local hull
+    /// of the used state variables for disjunctions at one step (∨ of predicates), the
+    /// hull of whole disaggregated trajectories with their dynamics for disjunctions
+    /// across steps (F, U of polyhedra). Satisfy mode only (big-M in robustness mode).
     ConvexHull,
+    /// The trajectory hull for disjunctions across steps, big-M for disjunctions at one
+    /// step (a smaller LP with the same root bound on the paper's problem).
+    TrajectoryHull,
 }
 
 /// Satisfaction constraints only, or robustness maximisation.
