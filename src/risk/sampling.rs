@@ -1,7 +1,6 @@
 //! Seeded scalar variates for Monte Carlo checks of the risk layer (tests, benchmarks):
 //! uniform on `(0, 1)`, uniform indices, standard normal (Box–Muller
-//! `√(−2 ln u₁) cos(2π u₂)` and the paired `sin`) and Gamma (Marsaglia–Tsang) from ChaCha8
-//! bits. Only `+ − × ÷ √` and `libm` are used, so a seed gives the same numbers natively
+//! `√(−2 ln u₁) cos(2π u₂)` and the paired `sin`) from ChaCha8 bits. Only `+ − × ÷ √` and `libm` are used, so a seed gives the same numbers natively
 //! and on wasm32. Disturbance vectors come from the system layer
 //! ([`crate::system::Disturbance::sampler`]).
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -48,27 +47,5 @@ impl Variates {
         let theta = 2.0 * std::f64::consts::PI * self.uniform();
         self.spare_normal = Some(r * libm::sin(theta));
         r * libm::cos(theta)
-    }
-
-    /// Gamma(shape, 1) for `shape > 0` (Marsaglia & Tsang 2000; boosted for shape < 1).
-    pub fn gamma(&mut self, shape: f64) -> f64 {
-        if shape < 1.0 {
-            let u = self.uniform();
-            return self.gamma(shape + 1.0) * libm::pow(u, 1.0 / shape);
-        }
-        let d = shape - 1.0 / 3.0;
-        let c = 1.0 / (9.0 * d).sqrt();
-        loop {
-            let x = self.normal();
-            let v = 1.0 + c * x;
-            if v <= 0.0 {
-                continue;
-            }
-            let v = v * v * v;
-            let u = self.uniform();
-            if libm::log(u) < 0.5 * x * x + d - d * v + d * libm::log(v) {
-                return d * v;
-            }
-        }
     }
 }

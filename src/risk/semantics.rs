@@ -79,6 +79,22 @@ pub struct StateMoments {
 /// [`RiskError`] for bad measure parameters, no runs, a run shorter than the formula
 /// needs, a variable index beyond a run's width, a non-NNF or too deep formula, or an
 /// interval with `a > b`.
+///
+/// ```
+/// use riskstl::risk::semantics::risk_of_violation;
+/// use riskstl::risk::RiskMeasure;
+/// use riskstl::stl::{Formula, Predicate, Trace};
+/// // π = {x − 1 ≥ 0}; four runs with x_0 = 0, 1, 2, 3, so −α(X_0) = 1, 0, −1, −2.
+/// let runs: Vec<Trace> = (0..4)
+///     .map(|i| Trace { variables: vec!["x".into()], data: vec![i as f64] })
+///     .collect();
+/// let p = Predicate { coeffs: vec![(0, 1.0)], constant: -1.0, margin: vec![], delta: None,
+///     origin: None };
+/// let r = risk_of_violation(&Formula::Pred(p), &runs, &RiskMeasure::Cvar { delta: 0.5 }, 0)
+///     .unwrap();
+/// assert_eq!(r.value, 0.5); // the mean of the worse half {1, 0}
+/// assert_eq!(r.atom.unwrap().step, 0);
+/// ```
 pub fn risk_of_violation(
     formula: &Formula,
     runs: &[Trace],
