@@ -85,6 +85,18 @@ pub fn formula_text(arg: &str) -> Result<String, CliError> {
 /// Print a serialisable value as pretty JSON on stdout.
 pub fn print_json<T: serde::Serialize>(v: &T) -> Result<(), CliError> {
     let s = serde_json::to_string_pretty(v).map_err(|e| CliError::user(e.to_string()))?;
-    println!("{s}");
-    Ok(())
+    write_stdout(&s)
+}
+
+/// Write `text` and a newline on stdout; a closed pipe (`riskstl ... | head`) is not an
+/// error.
+pub fn write_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::user(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
 }
