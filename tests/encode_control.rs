@@ -336,3 +336,36 @@ fn paper_model_size_and_hull_bound() {
     assert!(rh >= rb - 1e-6, "hull {rh} < big-M {rb}");
     assert!(paper_first_step(DisjunctionEncoding::BigM, true).is_ok());
 }
+
+#[test]
+fn offset_and_time_varying_dynamics() {
+    // x_{t+1} = x_t + u_t + 0.5: reaching x >= 2 at step 2 costs 2 - 1 = 1.
+    let sys = integrator(1, (-10.0, 10.0), (-1.0, 1.0));
+    let past = vec![vec![0.0]];
+    let f = always(2, 2, ge(2.0));
+    let offset = [0.5];
+    let p = HorizonProblem {
+        formula: &f,
+        system: &sys,
+        past: &past,
+        horizon: 2,
+        offset: Some(&offset),
+    };
+    let m = encode(&p, &l1(), &EncodeSettings::default()).unwrap();
+    assert_opt(solve_milp(&m.problem), 1.0);
+    // B_0 = 2, B_1 = 1 (then B_1 holds): x_2 = 2 u_0 + u_1 >= 2 costs 1 (u_0 = 1).
+    let mut tv = integrator(1, (-10.0, 10.0), (-1.0, 1.0));
+    tv.b = vec![
+        nalgebra::DMatrix::from_element(1, 1, 2.0),
+        nalgebra::DMatrix::identity(1, 1),
+    ];
+    let p = HorizonProblem {
+        formula: &f,
+        system: &tv,
+        past: &past,
+        horizon: 2,
+        offset: None,
+    };
+    let m = encode(&p, &l1(), &EncodeSettings::default()).unwrap();
+    assert_opt(solve_milp(&m.problem), 1.0);
+}

@@ -155,6 +155,17 @@ fn check_robustness(seed: u64, fix: Fix, neg: bool) {
             continue; // keep the test's naive branch and bound fast
         }
         checked += 1;
+        // The warm start of the trace sets r = ρ: feasible exactly when r may be ρ.
+        if matches!(fix, Fix::Pinned) {
+            let inputs: Vec<Vec<f64>> = (0..tr.len() - 1)
+                .map(|t| tr[t + 1].iter().zip(&tr[t]).map(|(a, b)| a - b).collect())
+                .collect();
+            let ws = m.warm_start(tr, &inputs);
+            assert_eq!(ws.is_some(), neg || expect >= 0.0, "case {k}: warm start");
+            if let Some(w) = ws {
+                assert!((m.problem.objective_value(&w) + expect).abs() < 1e-9);
+            }
+        }
         match solve_milp(&m.problem) {
             Outcome::Optimal(obj, x) => {
                 assert!(neg || expect >= 0.0, "case {k}: feasible but rho {expect}");
