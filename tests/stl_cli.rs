@@ -111,3 +111,130 @@ fn user_errors_exit_with_code_2_and_a_caret() {
         assert_eq!(riskstl(args).status.code(), Some(2), "{args:?}");
     }
 }
+
+/// Exit code 2, nothing on stdout, and exactly `message` (plus a newline) on stderr.
+fn user_error(args: &[&str], message: &str) {
+    let out = riskstl(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    assert!(out.stdout.is_empty(), "{args:?}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        format!("{message}\n"),
+        "{args:?}"
+    );
+}
+
+#[test]
+fn every_user_error_is_rendered_with_exit_code_2() {
+    let ok = temp_file("ok.csv", "t,x\n0,1\n1,2\n");
+    let ok = ok.to_str().unwrap();
+    // bad formula: rendered with the caret, column in characters after '≥'
+    user_error(
+        &["eval", "x ≥ 0 ∧ $", "--trace", ok],
+        "error: unexpected character '$'\n --> line 1, column 9\n  |\n\
+         1 | x ≥ 0 ∧ $\n  |         ^ this character is not part of the STL syntax",
+    );
+    // formula file missing
+    user_error(
+        &["parse", "@/nonexistent/f.stl"],
+        "cannot read /nonexistent/f.stl: No such file or directory (os error 2)",
+    );
+    // trace file missing
+    user_error(
+        &["eval", "x >= 0", "--trace", "/nonexistent/t.csv"],
+        "cannot read /nonexistent/t.csv: No such file or directory (os error 2)",
+    );
+    // bad CSV: a ragged row, a non-number, an empty file
+    for (name, content, message) in [
+        (
+            "ragged.csv",
+            "x,y\n1\n",
+            "line 2: expected 2 fields, found 1",
+        ),
+        (
+            "nan.csv",
+            "x\n1\nabc\n",
+            "line 3, column 'x': 'abc' is not a finite number",
+        ),
+        (
+            "empty.csv",
+            "",
+            "the CSV is empty: expected a header line with the variable names",
+        ),
+        (
+            "dup.csv",
+            "x,x\n1,2\n",
+            "the CSV header names column 'x' twice",
+        ),
+    ] {
+        let path = temp_file(name, content);
+        let path = path.to_str().unwrap();
+        user_error(
+            &["eval", "x >= 0", "--trace", path],
+            &format!("{path}: {message}"),
+        );
+    }
+    // missing column
+    user_error(
+        &["eval", "y >= 0", "--trace", ok],
+        &format!("{ok}: the CSV has no column 'y' (header: t,x)"),
+    );
+    // --dt not positive or not a number
+    for dt in ["0", "-0.5"] {
+        let v: f64 = dt.parse().unwrap();
+        user_error(
+            &["eval", "x >= 0", "--trace", ok, "--dt", dt],
+            &format!("--dt must be positive, got {v}"),
+        );
+    }
+    user_error(
+        &["parse", "x >= 0", "--dt", "inf"],
+        "--dt: 'inf' is not a finite number",
+    );
+    user_error(&["parse", "x >= 0", "--dt"], "option --dt needs a value");
+    // unknown options, also as the last argument and in --name=value form
+    user_error(
+        &["eval", "x >= 0", "--trace", ok, "--sigal"],
+        "unknown option --sigal (known: --dt, --trace, --signal; \
+         write '--dt 0.1', not '--dt=0.1')",
+    );
+    user_error(
+        &["parse", "x >= 0", "--dt=0.1"],
+        "unknown option --dt=0.1 (known: --dt; write '--dt 0.1', not '--dt=0.1')",
+    );
+    // missing pieces
+    user_error(&["parse"], "missing FORMULA (the text itself or @file.stl)");
+    user_error(&["eval", "x >= 0"], "eval needs --trace T.csv");
+    user_error(
+        &["eval", "x", ">=", "0", "--trace", ok],
+        "expected one FORMULA, got 3 arguments (quote the formula)",
+    );
+    // the trace is too short for len(φ) = 2
+    user_error(
+        &["eval", "F[0,2] x >= 0", "--trace", ok],
+        "trace has 2 steps but the formula needs 3",
+    );
+    // interval not on the dt grid
+    user_error(
+        &["eval", "G[0,0.15] x >= 0", "--trace", ok, "--dt", "0.1"],
+        "error: interval endpoint 0.15 is not a multiple of dt = 0.1\n --> line 1, column 5\n  |\n\
+         1 | G[0,0.15] x >= 0\n  |     ^^^^ intervals are in time units and must fall on sampling steps",
+    );
+}
+
+#[test]
+fn formulas_without_variables_evaluate_on_any_trace() {
+    let ok = temp_file("novars.csv", "t,x\n0,1\n1,2\n2,3\n");
+    let v = json(&riskstl(&[
+        "eval",
+        "G[0,2] true",
+        "--trace",
+        ok.to_str().unwrap(),
+        "--signal",
+    ]));
+    assert_eq!(v["satisfied"], true);
+    assert_eq!(v["robustness"], "inf");
+    assert_eq!(v["signal"], serde_json::json!(["inf"]));
+    let out = riskstl(&["eval", "F[0,3] false", "--trace", ok.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+}

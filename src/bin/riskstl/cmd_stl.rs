@@ -22,11 +22,51 @@ fn load(args: &Args) -> Result<Spec, CliError> {
     };
     let src = formula_text(arg)?;
     let dt = args.get_f64("dt")?.unwrap_or(1.0);
+    if dt <= 0.0 {
+        return Err(CliError::user(format!("--dt must be positive, got {dt}")));
+    }
     let opts = ParseOptions {
         dt,
         ..ParseOptions::default()
     };
     stl::parse(&src, &opts).map_err(|e| CliError::user(e.render(&src)))
+}
+
+/// Split `argv`, rejecting options not in `known` before anything else (so that a
+/// misspelt flag at the end is "unknown", not "needs a value").
+fn split(argv: &[String], known: &[&str], flags: &[&str]) -> Result<Args, CliError> {
+    for a in argv {
+        if let Some(name) = a.strip_prefix("--") {
+            if !known.contains(&name) {
+                let list: Vec<String> = known.iter().map(|k| format!("--{k}")).collect();
+                return Err(CliError::user(format!(
+                    "unknown option --{name} (known: {}; write '--dt 0.1', not '--dt=0.1')",
+                    list.join(", ")
+                )));
+            }
+        }
+    }
+    let args = Args::parse(argv, flags)?;
+    args.only(known)?;
+    Ok(args)
+}
+
+/// The variables to read from the CSV: the formula's, or (for a formula without
+/// variables, such as `G[0,2] true`) the first column, which only fixes the trace length.
+fn csv_variables(spec: &Spec, csv: &str) -> Vec<String> {
+    if !spec.variables.is_empty() {
+        return spec.variables.clone();
+    }
+    let header = csv
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    header
+        .split(',')
+        .next()
+        .map(|h| vec![h.trim().to_string()])
+        .unwrap_or_default()
 }
 
 /// The predicates of `f` as JSON objects.
@@ -50,8 +90,7 @@ fn predicates(f: &Formula, spec: &Spec) -> Vec<Value> {
 
 /// `riskstl parse FORMULA [--dt D]`
 pub fn parse(argv: &[String]) -> Result<(), CliError> {
-    let args = Args::parse(argv, &[])?;
-    args.only(&["dt"])?;
+    let args = split(argv, &["dt"], &[])?;
     let spec = load(&args)?;
     let nnf = spec.formula.nnf();
     print_json(&json!({
@@ -64,15 +103,14 @@ pub fn parse(argv: &[String]) -> Result<(), CliError> {
 
 /// `riskstl eval FORMULA --trace T.csv [--dt D] [--signal]`
 pub fn eval(argv: &[String]) -> Result<(), CliError> {
-    let args = Args::parse(argv, &["signal"])?;
-    args.only(&["dt", "trace", "signal"])?;
+    let args = split(argv, &["dt", "trace", "signal"], &["signal"])?;
     let spec = load(&args)?;
     let path = args
         .get("trace")
         .ok_or_else(|| CliError::user("eval needs --trace T.csv"))?;
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::user(format!("cannot read {path}: {e}")))?;
-    let trace = Trace::from_csv(&text, &spec.variables)
+    let trace = Trace::from_csv(&text, &csv_variables(&spec, &text))
         .map_err(|e| CliError::user(format!("{path}: {e}")))?;
     let f = &spec.formula;
     let err = |e: stl::EvalError| CliError::user(e.to_string());
