@@ -232,10 +232,7 @@ fn long_binary_chains_100k() {
         robustness_signal(&spec.formula.nnf(), &tr),
         Ok(vec![2.0, -1.0])
     );
-    pipeline(
-        &"x >= 0 | ".repeat(n).trim_end_matches("| ").to_string(),
-        &opts(),
-    );
+    pipeline("x >= 0 | ".repeat(n).trim_end_matches("| "), &opts());
     // `a & a & ...` with `a` undefined: an error, not a crash
     let names = vec!["a"; n].join("&");
     assert_eq!(kind(&names), Some(ParseErrorKind::UndefinedName));
