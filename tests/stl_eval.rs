@@ -215,3 +215,78 @@ fn long_traces_are_evaluated_block_by_block_without_seams() {
         }
     }
 }
+
+/// More hand-computed edges on x = [1, -2, 3, 0.5, -1, 4], y = [2, 1, -1, 3, 3, 0].
+#[test]
+fn more_interval_edges_by_hand() {
+    // U[0,0] is psi & phi at t
+    check("y >= 0 U[0,0] x >= 0", 2, -1.0, false); // min(x2 = 3, y2 = -1)
+    check("y >= 0 U[0,0] x >= 0", 3, 0.5, true); // min(x3 = 0.5, y3 = 3)
+                                                 // at the last sample, a = b = 0: min(x5 = 4, y5 = 0) = 0, both hold (>= 0)
+    check("y >= 0 U[0,0] x >= 0", 5, 0.0, true);
+    // a = b = 2: phi on [t, t+a] = x0..x2 = 1, -2, 3 -> -2; psi = y2 = -1 -> -2
+    check("x >= 0 U[2,2] y >= 0", 0, -2.0, false);
+    // release at the trace end, a = b = 0 at t = 5: max(y5 - 2 = -2, x5 = 4)
+    check("x >= 0 R[0,0] y >= 2", 5, 4.0, true);
+    // release with t' = t + b = 5 the last sample: psi = y5 - 1 = -1 fails, phi at
+    // t'' = t' (x5 - 3 = 1) saves it, phi before (x3 - 3, x4 - 3 < 0) does not
+    check("x >= 3 R[2,2] y >= 1", 3, 1.0, true);
+    check("x >= 4.5 R[2,2] y >= 1", 3, -0.5, false); // max(-1, -3.5, -5.5, -0.5)
+                                                     // phi at t'' < t + a counts for release: max over x0..x2 = 3, then x0..x3 = 3
+    check("x >= 0 R[2,3] y >= 2", 0, 3.0, true);
+    // ... and must hold from t (not t + a) for until: x1 = -2 < 0 breaks it
+    check("x >= 0 U[2,3] y >= 0", 0, -2.0, false);
+    // F/G with a = b = 0 at the last sample
+    check("F[0,0] x >= 5", 5, -1.0, false);
+    check("G[0,0] x <= 5", 5, 1.0, true);
+    // nested windows ending exactly at the last sample: G[0,1] F[2,3] at t = 1 is
+    // min(F at 1 = max(x3, x4) = 0.5, F at 2 = max(x4, x5) = 4) = 0.5
+    check("G[0,1] F[2,3] x >= 0", 1, 0.5, true);
+}
+
+#[test]
+fn windows_past_the_trace_end_are_errors_not_values() {
+    let tr = trace(); // 6 samples
+                      // len = 5: exactly one defined step
+    let f = formula("G[0,5] x >= -2");
+    assert_eq!(robustness_signal(&f, &tr).unwrap(), vec![0.0]);
+    assert_eq!(robustness(&f, &tr, 0), Ok(0.0)); // min x = -2 -> 0
+    assert_eq!(
+        robustness(&f, &tr, 1),
+        Err(EvalError::TraceTooShort { need: 7, have: 6 })
+    );
+    // len = 6: no step is defined, for the signal too
+    let g = formula("x >= 0 U[1,6] y >= 0");
+    assert_eq!(
+        robustness_signal(&g, &tr),
+        Err(EvalError::TraceTooShort { need: 7, have: 6 })
+    );
+    assert_eq!(
+        satisfied_signal(&g, &tr),
+        Err(EvalError::TraceTooShort { need: 7, have: 6 })
+    );
+    // a huge start step saturates instead of overflowing
+    assert_eq!(
+        robustness(&formula("x >= 0"), &tr, usize::MAX),
+        Err(EvalError::TraceTooShort {
+            need: usize::MAX,
+            have: 6
+        })
+    );
+    // a hand-built interval near usize::MAX: len saturates, still an error
+    let wide = Formula::Eventually(
+        riskstl::stl::Interval {
+            a: 0,
+            b: usize::MAX,
+        },
+        Box::new(Formula::Always(
+            riskstl::stl::Interval { a: 0, b: 10 },
+            Box::new(Formula::True),
+        )),
+    );
+    assert_eq!(wide.horizon(), usize::MAX);
+    assert!(matches!(
+        robustness(&wide, &tr, 0),
+        Err(EvalError::TraceTooShort { .. })
+    ));
+}
