@@ -298,7 +298,15 @@ fn maximum_depth_runs_the_whole_pipeline() {
         max_depth: riskstl::stl::parse::MAX_DEPTH_LIMIT,
         ..ParseOptions::default()
     };
-    for unit in ["!", "G[0,1] ", "(", "x >= 0 -> "] {
+    let mut deepest = 0;
+    for unit in [
+        "!",
+        "G[0,1] ",
+        "G[0,0] ",
+        "(",
+        "x >= 0 -> ",
+        "x >= 0 U[0,0] ",
+    ] {
         for reps in [100, 170, 250, 400, 600] {
             let close = if unit == "(" {
                 ")".repeat(reps)
@@ -307,8 +315,19 @@ fn maximum_depth_runs_the_whole_pipeline() {
             };
             let src = format!("{}x >= 0{close}", unit.repeat(reps));
             pipeline(&src, &opts);
+            if let Ok(spec) = parse(&src, &opts) {
+                deepest = deepest.max(spec.formula.depth());
+                // len 0 formulas are evaluated at full depth
+                if spec.formula.horizon() == 0 {
+                    let tr = Trace::new(vec!["x".into()], vec![1.0, -1.0]).unwrap();
+                    let r = robustness_signal(&spec.formula, &tr).unwrap();
+                    assert_eq!(r.len(), 2);
+                    assert_eq!(r[0].abs(), 1.0);
+                }
+            }
         }
     }
+    assert!(deepest >= 400, "deepest parsed formula {deepest}");
     let src = format!("{}x >= 0", "G[0,1] !F[0,0] ".repeat(170));
     assert!(parse(&src, &opts).is_ok());
     pipeline(&src, &opts);
