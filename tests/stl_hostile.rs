@@ -32,7 +32,15 @@ fn pipeline(src: &str, opts: &ParseOptions) {
                     ..opts.clone()
                 },
             );
-            assert!(back.is_ok(), "reprint {named:?} of {src:?} fails");
+            let mut plain = f.clone();
+            plain.for_each_predicate_mut(|p| {
+                p.delta = None;
+                p.origin = None;
+            });
+            match back {
+                Ok(b) => assert_eq!(b.formula, plain, "reprint {named:?} of {src:?}"),
+                Err(e) => panic!("reprint {named:?} of {src:?} fails: {}", e.render(&named)),
+            }
             // positional print reads back (variables x[i])
             let _ = parse(&text, &ParseOptions::default());
             let n = spec.variables.len().max(1);
@@ -291,7 +299,8 @@ fn long_definition_lists_and_comments() {
     pipeline(&long_word, &opts());
 }
 
-/// At the largest allowed depth the whole pipeline still fits the test thread's stack.
+/// At the largest allowed depth the whole pipeline (including the reprint, which needs
+/// more parser levels than the original) still works.
 #[test]
 fn maximum_depth_runs_the_whole_pipeline() {
     let opts = ParseOptions {
@@ -307,7 +316,7 @@ fn maximum_depth_runs_the_whole_pipeline() {
         "x >= 0 -> ",
         "x >= 0 U[0,0] ",
     ] {
-        for reps in [100, 170, 250, 400, 600] {
+        for reps in [100, 170, 250, 254, 255, 300] {
             let close = if unit == "(" {
                 ")".repeat(reps)
             } else {
@@ -327,8 +336,41 @@ fn maximum_depth_runs_the_whole_pipeline() {
             }
         }
     }
-    assert!(deepest >= 400, "deepest parsed formula {deepest}");
-    let src = format!("{}x >= 0", "G[0,1] !F[0,0] ".repeat(170));
+    assert_eq!(
+        deepest,
+        riskstl::stl::parse::MAX_DEPTH_LIMIT,
+        "deepest parsed formula"
+    );
+    let src = format!("{}x >= 0", "G[0,1] !F[0,0] ".repeat(85));
     assert!(parse(&src, &opts).is_ok());
     pipeline(&src, &opts);
+}
+
+/// The wasm32 target has a 1 MiB stack: the default options and the largest depth limit
+/// fit in it (run here in a thread of that size).
+#[test]
+fn one_mebibyte_stack_is_enough() {
+    let job = || {
+        for max_depth in [128, riskstl::stl::parse::MAX_DEPTH_LIMIT] {
+            let opts = ParseOptions {
+                max_depth,
+                ..ParseOptions::default()
+            };
+            for unit in ["!", "G[0,0] ", "(", "x >= 0 -> ", "-", "x >= 0 U[0,0] "] {
+                let reps = max_depth - 2;
+                let close = if unit == "(" {
+                    ")".repeat(reps)
+                } else {
+                    String::new()
+                };
+                pipeline(&format!("{}x >= 0{close}", unit.repeat(reps)), &opts);
+                pipeline(&format!("{}x >= 0", unit.repeat(100_000)), &opts);
+            }
+        }
+    };
+    let handle = std::thread::Builder::new()
+        .stack_size(1 << 20)
+        .spawn(job)
+        .expect("spawn");
+    assert!(handle.join().is_ok());
 }

@@ -56,12 +56,15 @@ impl Parser<'_> {
     /// Parse an expression whose operators bind at least as tightly as `min_bp`.
     pub(crate) fn expr(&mut self, min_bp: u8) -> PResult<Item> {
         self.depth += 1;
-        if self.depth > self.max_depth {
+        if self.depth > self.max_recursion {
             let span = self.peek().span;
             return self.err(
                 ParseErrorKind::TooDeep,
                 span,
-                format!("nesting deeper than the limit of {}", self.max_depth),
+                format!(
+                    "nesting deeper than the parser's limit of {} (max_depth = {})",
+                    self.max_recursion, self.max_depth
+                ),
                 "simplify the formula or use definitions",
             );
         }

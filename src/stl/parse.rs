@@ -16,10 +16,13 @@
 //! Interval endpoints are in time units and are divided by [`ParseOptions::dt`]; a
 //! quotient `s` is accepted when it is within `1e-9 * max(1, |s|)` of an integer.
 //!
-//! Safety limits: the parser never recurses deeper than [`ParseOptions::max_depth`], and
-//! every [`Formula`] it returns (with definitions inlined) has
-//! [`Formula::depth`] `<= max_depth` and at most [`MAX_NODES`] nodes. The recursive
-//! printer, NNF and evaluator therefore recurse at most `max_depth` levels, which is why
+//! Safety limits: every [`Formula`] the parser returns (with definitions inlined) has
+//! [`Formula::depth`] `<= max_depth` and at most [`MAX_NODES`] nodes, and the parser
+//! itself never recurses deeper than [`recursion_limit`]`(max_depth) = 2 * max_depth +
+//! 8`: the printed form of a formula of depth `d` can need up to two parser levels per
+//! formula level (an operand and a parenthesis) plus a few for a predicate, so this
+//! slack is what makes `parse(print(f)) == f` hold up to the depth limit. The recursive
+//! printer, NNF and evaluator recurse at most `max_depth` levels, which is why
 //! `max_depth` is capped at [`MAX_DEPTH_LIMIT`].
 
 use super::ast::{Definition, Formula, Interval, Predicate, Span, Spec};
@@ -34,7 +37,12 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// Largest number of nodes of a parsed formula (after inlining definitions).
 pub const MAX_NODES: usize = 1_000_000;
 /// Largest accepted [`ParseOptions::max_depth`].
-pub const MAX_DEPTH_LIMIT: usize = 512;
+pub const MAX_DEPTH_LIMIT: usize = 256;
+/// The parser's recursion limit for a formula depth limit `max_depth` (see the module
+/// docs): `2 * max_depth + 8`.
+pub const fn recursion_limit(max_depth: usize) -> usize {
+    2 * max_depth + 8
+}
 /// Relative tolerance when checking that an endpoint is a multiple of `dt`.
 pub const DT_TOLERANCE: f64 = 1e-9;
 
@@ -47,8 +55,8 @@ pub struct ParseOptions {
     /// When given, the allowed variable names in this order (unknown names are errors);
     /// otherwise variables are collected in order of first appearance.
     pub variables: Option<Vec<String>>,
-    /// Maximum nesting depth (of the parser's recursion and of the resulting formula);
-    /// at most [`MAX_DEPTH_LIMIT`].
+    /// Maximum nesting depth of the resulting formula (the parser's own recursion is
+    /// bounded by [`recursion_limit`] of it); at most [`MAX_DEPTH_LIMIT`].
     pub max_depth: usize,
 }
 
@@ -168,6 +176,8 @@ pub(crate) struct Parser<'s> {
     pub pos: usize,
     pub dt: f64,
     pub max_depth: usize,
+    /// [`recursion_limit`] of `max_depth`.
+    pub max_recursion: usize,
     pub depth: usize,
     pub vars: Vec<String>,
     pub fixed_vars: bool,
@@ -187,6 +197,7 @@ impl<'s> Parser<'s> {
             pos: 0,
             dt: opts.dt,
             max_depth: opts.max_depth,
+            max_recursion: recursion_limit(opts.max_depth),
             depth: 0,
             vars: opts.variables.clone().unwrap_or_default(),
             fixed_vars: opts.variables.is_some(),

@@ -62,8 +62,10 @@ pub enum ParseErrorKind {
     InvalidDelta,
     /// A `margin[..]` suffix on something that is not a comparison: `(a & b) margin[0.1]`.
     MisplacedMargin,
-    /// Nesting deeper than [`super::ParseOptions::max_depth`]: `((((((x >= 0))))))` with a
-    /// small limit.
+    /// A formula nested deeper than [`super::ParseOptions::max_depth`] (`G[0,1] G[0,1]
+    /// G[0,1] G[0,1] x >= 0` with `max_depth = 4`), or input that makes the parser recurse
+    /// deeper than [`super::parse::recursion_limit`] of it (twenty `(` with
+    /// `max_depth = 4`).
     TooDeep,
     /// A formula with more than [`super::parse::MAX_NODES`] nodes after inlining
     /// definitions: `let a = x >= 0 & x >= 0; let b = a & a; ...` doubling many times.
