@@ -1,5 +1,6 @@
-//! MILP benchmark: our branch and bound on the synthetic avoid/reach MILP (and any
-//! `*.mps` in `tests/fixtures/mps/bench/`), writing the problems as MPS to
+//! MILP benchmark: our branch and bound on the synthetic avoid/reach MILP and on the
+//! paper's first MPC step (`encode::paper_first_step`, big-M and convex hull, nominal and
+//! tightened), writing the problems as MPS to
 //! `target/milp-bench/` and our times to `target/milp-bench/riskstl.json` for
 //! `scripts/bench-highs.py` (HiGHS on the same files, with the ratio).
 //!
@@ -8,6 +9,7 @@
 //! the settings ablation on the two-agent problem.
 
 use riskstl::milp::clock::Clock;
+use riskstl::milp::encode::{paper_first_step, DisjunctionEncoding};
 use riskstl::milp::mps::write_mps;
 use riskstl::milp::synthetic::avoid_reach;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver};
@@ -20,6 +22,17 @@ fn main() {
     for (agents, steps) in [(1, 12), (1, 16), (2, 16)] {
         let p = avoid_reach(agents, steps);
         problems.push((p.name.clone(), p));
+    }
+    for (enc, tag) in [
+        (DisjunctionEncoding::BigM, "bigm"),
+        (DisjunctionEncoding::ConvexHull, "hull"),
+    ] {
+        for (tightened, t) in [(false, "nominal"), (true, "tightened")] {
+            match paper_first_step(enc, tightened) {
+                Ok(m) => problems.push((format!("paper_step1_{tag}_{t}"), m.problem)),
+                Err(e) => println!("paper_step1_{tag}_{t}: encoding failed: {e}"),
+            }
+        }
     }
     let solver = BranchAndBound::new(BnbSettings {
         time_limit: 20.0,

@@ -45,6 +45,8 @@ def main():
             r = solve(os.path.join(d, name))
             if best is None or r[0] < best[0]:
                 best = r
+            if r[0] > 2.0:
+                break
         dt, status, obj, nodes = best
         o = ours.get(stem, {})
         ts = o.get("seconds")
