@@ -45,7 +45,6 @@ fn scenario_check_names_the_field() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn experiment_writes_results_and_figure() {
     let out_dir = std::env::temp_dir().join(format!("riskstl-exp-{}", std::process::id()));
     let out = riskstl(&[
@@ -69,7 +68,11 @@ fn experiment_writes_results_and_figure() {
     for kind in ["nominal", "tightened"] {
         assert_eq!(v[kind]["runs"], 2);
         assert!(v[kind]["satisfied"].as_u64().is_some_and(|k| k <= 2));
-        assert!(v[kind]["subformulas"].get("avoid").is_some());
+        assert!(v[kind]["subformulas"].get("safe").is_some());
+        assert!(
+            v[kind]["subformulas"].get("avoid").is_none(),
+            "state formulas are not sub-specifications"
+        );
         assert_eq!(v[kind]["violation_rate"]["avoid"]["delta"], 0.05);
         assert!(v[kind]["solve_ms"]["median"].is_number());
         assert!(v[kind]["fallbacks"].is_number());

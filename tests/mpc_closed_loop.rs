@@ -8,6 +8,9 @@ fn prepared(name: &str, noise: bool) -> Prepared {
     let mut s = preset(name).expect("preset");
     if !noise {
         s.disturbance = None;
+    } else {
+        // the noisy tests check bookkeeping, not plan quality: keep them fast
+        s.solver.node_limit = 8;
     }
     s.prepare().expect("preset validates")
 }
@@ -17,7 +20,6 @@ fn inputs(r: &RunResult) -> Vec<Vec<f64>> {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn reach_avoid_without_noise_satisfies_its_spec() {
     let p = prepared("reach-avoid", false);
     let r = run_closed_loop(&p, ControllerKind::Nominal, 0);
@@ -27,10 +29,20 @@ fn reach_avoid_without_noise_satisfies_its_spec() {
     assert_eq!(r.fallbacks, 0, "{:?}", r.steps);
     assert!(r.satisfied, "robustness {}", r.robustness);
     assert!(r.robustness >= -1e-6);
-    // the final position is in the target box [3,4] x [1,2] (the plan may reach it late)
-    let last = r.states.last().expect("states");
-    assert!(r.subformulas["avoid"] || !r.subformulas.contains_key("avoid"));
-    assert!(last[0] > 2.0, "final x = {}", last[0]);
+    assert_eq!(r.subformulas.get("safe"), Some(&true));
+    assert_eq!(r.subformulas.get("arrive"), Some(&true));
+    // checked by hand on the trajectory: some state in [2,3] s lies in [3,4] x [1,2],
+    // and no state lies inside the obstacle (1,2) x (1,2)
+    let inside = |x: &[f64], lo: f64, hi: f64, ylo: f64, yhi: f64| {
+        x[0] >= lo && x[0] <= hi && x[1] >= ylo && x[1] <= yhi
+    };
+    assert!(r.states[10..=15]
+        .iter()
+        .any(|x| inside(x, 3.0, 4.0, 1.0, 2.0)));
+    assert!(!r
+        .states
+        .iter()
+        .any(|x| x[0] > 1.0 && x[0] < 2.0 && x[1] > 1.0 && x[1] < 2.0));
     // inputs respect |a| <= 2
     for u in inputs(&r) {
         assert!(u.iter().all(|v| v.abs() <= 2.0 + 1e-9), "{u:?}");
@@ -38,7 +50,6 @@ fn reach_avoid_without_noise_satisfies_its_spec() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn without_noise_the_tightened_controller_is_the_nominal_one() {
     // no disturbance: every margin is zero, so both controllers plan identically
     let p = prepared("reach-avoid", false);
@@ -48,7 +59,6 @@ fn without_noise_the_tightened_controller_is_the_nominal_one() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn the_realised_trajectory_follows_the_model_with_inputs_held() {
     // reconstruct the disturbance from the trajectory: w = x+ - A x - B u, for each of
     // the two model steps of a control period; with no noise it is zero
@@ -64,7 +74,6 @@ fn the_realised_trajectory_follows_the_model_with_inputs_held() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn both_controllers_see_the_same_disturbance_sequence() {
     let p = prepared("paper", true);
     let noise = |r: &RunResult| -> Vec<Vec<f64>> {
@@ -104,7 +113,6 @@ fn both_controllers_see_the_same_disturbance_sequence() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn same_seed_same_run() {
     let p = prepared("paper", true);
     let a = run_closed_loop(&p, ControllerKind::Tightened, 1);
@@ -115,7 +123,6 @@ fn same_seed_same_run() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn step_problem_fixes_the_past_and_is_out_of_range_past_the_end() {
     let p = prepared("paper", true);
     let m = step_problem(&p, ControllerKind::Tightened, 2).expect("step 2 problem");

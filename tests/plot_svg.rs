@@ -60,9 +60,10 @@ fn count(svg: &str, tag: &str) -> usize {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn figure_has_two_panels_with_regions_trajectories_and_starts() {
-    let p = prepared("paper");
+    let mut s = preset("paper").expect("preset");
+    s.solver.node_limit = 8;
+    let p = s.prepare().expect("valid");
     let r = results(&p, 2);
     let svg = experiment_svg(&p, &r).expect("svg");
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));

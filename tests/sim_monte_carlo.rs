@@ -4,8 +4,12 @@ use riskstl::mpc::ControllerKind;
 use riskstl::scenario::{preset, Prepared};
 use riskstl::sim::{aggregate, run_monte_carlo, wilson, RunResult, SimError};
 
+/// The paper's problem with a small node limit: these tests check bookkeeping, not plan
+/// quality, and must stay fast.
 fn paper() -> Prepared {
-    preset("paper").expect("preset").prepare().expect("valid")
+    let mut s = preset("paper").expect("preset");
+    s.solver.node_limit = 8;
+    s.prepare().expect("valid")
 }
 
 fn states(rs: &[RunResult]) -> Vec<Vec<Vec<f64>>> {
@@ -13,7 +17,6 @@ fn states(rs: &[RunResult]) -> Vec<Vec<Vec<f64>>> {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn runs_come_back_in_index_order_and_reproduce() {
     let p = paper();
     let a = run_monte_carlo(&p, ControllerKind::Nominal, 2..5, &mut |_| true).expect("runs");
@@ -24,7 +27,6 @@ fn runs_come_back_in_index_order_and_reproduce() {
 
 #[cfg(feature = "parallel")]
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn results_do_not_depend_on_the_thread_count() {
     let p = paper();
     let run = |threads: usize| {
@@ -39,7 +41,6 @@ fn results_do_not_depend_on_the_thread_count() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn progress_can_cancel_between_runs() {
     let p = paper();
     let mut calls = 0;
@@ -55,7 +56,6 @@ fn progress_can_cancel_between_runs() {
 }
 
 #[test]
-#[ignore = "PENDING-ENCODER: needs milestone encode"]
 fn aggregate_counts_hand_made_runs() {
     let p = paper();
     let template = run_monte_carlo(&p, ControllerKind::Nominal, 0..1, &mut |_| true)

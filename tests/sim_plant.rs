@@ -62,11 +62,11 @@ fn noise_has_the_scenario_covariance_and_only_on_velocities() {
             n += 1.0;
         }
     }
-    assert_eq!(n, 2000.0 * 40.0); // len = 4 s: 20 control steps, 40 model steps
+    assert_eq!(n, 2000.0 * 30.0); // len = 3 s: 15 control steps, 30 model steps
     assert_eq!((sq[0], sq[1]), (0.0, 0.0), "positions are not disturbed");
     for i in [2, 3] {
         let var = sq[i] / n - (sum[i] / n).powi(2);
-        // 80000 Gaussian samples: relative sd of the variance sqrt(2/n) = 0.7%
+        // 60000 Gaussian samples: relative sd of the variance sqrt(2/n) = 0.7%
         assert!(
             (var / 0.002 - 1.0).abs() < 0.04,
             "state {i}: variance {var}"

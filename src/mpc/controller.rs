@@ -7,6 +7,7 @@ use crate::milp::{BranchAndBound, MilpSolver, SolveStatus};
 use crate::scenario::Prepared;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 
 /// Rows of states or inputs, one per step.
 type States = Vec<Vec<f64>>;
@@ -53,6 +54,10 @@ pub struct StepRecord {
     pub nodes: usize,
     /// Whether a warm start was offered to the solver.
     pub warm_start: bool,
+    /// The outcome was reused from the identical first step of another run (no solve;
+    /// not counted in the solve statistics).
+    #[serde(default)]
+    pub reused: bool,
     /// The applied input.
     pub input: Vec<f64>,
 }
@@ -96,6 +101,27 @@ impl Attempt {
     }
 }
 
+/// The first control step, solved once per controller type and shared by all runs, may
+/// explore this many times `node_limit` nodes (there is no previous plan to start from).
+pub const FIRST_STEP_NODE_FACTOR: usize = 10;
+
+/// The outcome of the first control step per controller type, shared by all runs of a
+/// [`Prepared`] problem (the first step sees the same known initial state in every run).
+#[derive(Debug, Default)]
+pub struct FirstStepCache {
+    nominal: OnceLock<(StepRecord, Option<Plan>)>,
+    tightened: OnceLock<(StepRecord, Option<Plan>)>,
+}
+
+impl FirstStepCache {
+    fn slot(&self, kind: ControllerKind) -> &OnceLock<(StepRecord, Option<Plan>)> {
+        match kind {
+            ControllerKind::Nominal => &self.nominal,
+            ControllerKind::Tightened => &self.tightened,
+        }
+    }
+}
+
 /// The receding-horizon controller of one run.
 pub struct MpcController<'a> {
     prepared: &'a Prepared,
@@ -123,6 +149,30 @@ impl<'a> MpcController<'a> {
     /// Plan at step `t` from the observed states `past` (`past.len() == t + 1`) and
     /// return the record with the input to apply. Never fails: see the module docs.
     pub fn step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
+        let prepared: &'a Prepared = self.prepared;
+        if t == 0 && past.len() == 1 && past[0] == prepared.x0 {
+            let mut computed = false;
+            let (mut record, plan) = prepared
+                .first_step
+                .slot(self.kind)
+                .get_or_init(|| {
+                    computed = true;
+                    // solved once for all runs: afford a larger search
+                    let normal = self.solver.settings.node_limit;
+                    self.solver.settings.node_limit = normal.saturating_mul(FIRST_STEP_NODE_FACTOR);
+                    let record = self.plan_step(t, past);
+                    self.solver.settings.node_limit = normal;
+                    (record, self.plan.clone())
+                })
+                .clone();
+            self.plan = plan;
+            record.reused = !computed;
+            return record;
+        }
+        self.plan_step(t, past)
+    }
+
+    fn plan_step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
         let first = match build_step_problem(self.prepared, self.kind, t, past) {
             Ok(milp) => self.solve(&milp, t, past),
             Err(e) => Attempt::failed(None, Some(e.to_string())),
@@ -169,6 +219,7 @@ impl<'a> MpcController<'a> {
                     solve_ms: sol.time_ms,
                     nodes: sol.nodes,
                     warm_start: warm,
+                    reused: false,
                     input,
                 })
             }
@@ -201,6 +252,7 @@ impl<'a> MpcController<'a> {
             solve_ms: failure.solve_ms,
             nodes: failure.nodes,
             warm_start: failure.warm_start,
+            reused: false,
             input,
         }
     }
@@ -243,7 +295,7 @@ impl<'a> MpcController<'a> {
 
     fn warm_start(&self, milp: &StlMilp, t: usize, past: &[Vec<f64>]) -> Option<Vec<f64>> {
         let (states, inputs) = self.shifted_plan(t, past)?;
-        encoder_warm_start(milp, &states, &inputs)
+        milp.warm_start(&states, &inputs)
     }
 }
 
@@ -259,14 +311,4 @@ fn extract(milp: &StlMilp, x: &[f64], t0: usize) -> Option<Plan> {
         states: get(&milp.state_vars)?,
         inputs: get(&milp.input_vars)?,
     })
-}
-
-/// Bridge to the encoder's warm start (PENDING: `StlMilp::warm_start` lands with the
-/// encoder milestone; until then no warm start is offered).
-fn encoder_warm_start(
-    _milp: &StlMilp,
-    _states: &[Vec<f64>],
-    _inputs: &[Vec<f64>],
-) -> Option<Vec<f64>> {
-    None
 }

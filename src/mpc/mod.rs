@@ -11,8 +11,13 @@
 //!   (`risk::tighten` with `t0 = t`, saturated after the configured prediction time), so
 //!   the deterministic plan satisfies the risk constraint of Theorem 1 / Corollary 1.
 //!
+//! Every predicate at a future step is backed off by [`BACK_OFF`] (1e-4) so that solver
+//! tolerances never leave a planned state on the wrong side of a boundary.
+//!
 //! Each solve is warm-started from the previous plan shifted by one step (its inputs
-//! re-simulated from the observed state). A step without a usable plan (infeasible,
+//! re-simulated from the observed state). The first step has no previous plan, but it is
+//! the same in every run (the known initial state): it is solved once per controller
+//! type with [`FIRST_STEP_NODE_FACTOR`] times the node limit and shared by all runs. A step without a usable plan (infeasible,
 //! stopped at a limit without an incumbent, numerical trouble, or a problem that cannot
 //! be built) falls back, in this order, to
 //! 1. the problem with the observed past violations of the required safety parts
@@ -27,8 +32,8 @@ pub mod controller;
 pub mod problem;
 pub mod relax;
 
-pub use controller::{Fallback, MpcController, Plan, StepRecord};
-pub use problem::{build_relaxed_problem, build_step_problem, step_problem};
+pub use controller::{Fallback, MpcController, Plan, StepRecord, FIRST_STEP_NODE_FACTOR};
+pub use problem::{build_relaxed_problem, build_step_problem, step_problem, BACK_OFF};
 pub use relax::relax_past;
 
 use serde::{Deserialize, Serialize};

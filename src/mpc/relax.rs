@@ -11,17 +11,8 @@
 //! normal form, so its state formulas are ∧/∨ trees of π and ¬π.
 
 use crate::scenario::prepare::map_predicates;
+use crate::sim::violations::is_state_formula;
 use crate::stl::{satisfied, Formula, Predicate, Trace};
-
-fn is_state_formula(f: &Formula) -> bool {
-    match f {
-        Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => true,
-        Formula::Not(g) => is_state_formula(g),
-        Formula::And(cs) | Formula::Or(cs) => cs.iter().all(is_state_formula),
-        Formula::Implies(a, b) => is_state_formula(a) && is_state_formula(b),
-        _ => false,
-    }
-}
 
 /// Set the margin in force at step `tau` to `value`, leaving every other step as it was.
 fn set_margin_at(p: &mut Predicate, tau: usize, value: f64) {

@@ -6,11 +6,13 @@ use super::format::Scenario;
 use super::ScenarioError;
 use crate::milp::encode::{EncodeSettings, GoalCost, StlCost};
 use crate::milp::BnbSettings;
+use crate::mpc::controller::FirstStepCache;
 use crate::risk::TighteningSettings;
 use crate::sim::violations::{collect_checks, predicates, RiskCheck};
 use crate::stl::{parse, Formula, ParseOptions, Predicate, Spec};
 use crate::system::{Disturbance, LinearSystem};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// Relative tolerance when a time in seconds must be a multiple of a step.
 pub const STEP_TOLERANCE: f64 = 1e-9;
@@ -53,6 +55,9 @@ pub struct Prepared {
     pub solver: BnbSettings,
     /// The risk-bounded parts of the formula whose violations are counted.
     pub checks: Vec<RiskCheck>,
+    /// The first control step is the same in every run (the known initial state): its
+    /// outcome is computed once per controller type and shared.
+    pub(crate) first_step: Arc<FirstStepCache>,
 }
 
 fn err(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
@@ -165,6 +170,7 @@ impl Scenario {
             tightening,
             solver: self.solver.clone(),
             checks,
+            first_step: Arc::default(),
         })
     }
 

@@ -63,12 +63,21 @@ fn double_integrator(name: &str, x: f64, y: f64, amax: f64) -> Agent {
     }
 }
 
-fn solver() -> BnbSettings {
+fn solver_with(node_limit: usize) -> BnbSettings {
     BnbSettings {
-        node_limit: 5_000,
-        time_limit: 20.0,
+        node_limit,
+        ..solver()
+    }
+}
+
+fn solver() -> BnbSettings {
+    // node_limit bounds the work deterministically (the time limit is only a safety net:
+    // results must not depend on timing); a 1% gap is plenty for a receding horizon
+    BnbSettings {
+        node_limit: 30,
+        time_limit: 30.0,
         abs_gap: 1e-6,
-        rel_gap: 1e-4,
+        rel_gap: 1e-2,
         int_tol: 1e-6,
         ..BnbSettings::default()
     }
@@ -95,7 +104,8 @@ fn paper() -> Scenario {
             (avoid1, avoid2), 0.5 for the goal (reach) and 0.5 for the formation; DR-VaR \
             margins (Lemma 1) saturated after 1 s; cost = sum of |u|_1 over the plan + the \
             1-norm distance of agent 1's final position to (2,0), both weight 1; plans end at \
-            len(phi) = 3 s (15 control steps, 15 solves per run); 100 runs per type, seed 1."
+            len(phi) = 3 s (15 control steps, 15 solves per run); branch and bound limited to \
+            30 nodes and a 1% gap per solve (deterministic); 100 runs per type, seed 1."
             .into(),
         model_step: 0.1,
         control_period: 0.2,
@@ -143,13 +153,14 @@ fn paper() -> Scenario {
 fn reach_avoid() -> Scenario {
     Scenario {
         name: "reach-avoid".into(),
-        description: "One 2-D double integrator from (0,1.5) at rest must avoid the square \
-            [1,2]x[1,2] for 4 s and be in the target [3,4]x[1,2] some time in [3,4] s. \
+        description:
+            "One 2-D double integrator from (0,1.5) at rest must avoid the square \
+            [1,2]x[1,2] for 3 s and be in the target [3,4]x[1,2] some time in [2,3] s. \
             |a| <= 2 per axis, Gaussian noise of variance 0.002 on the velocities, \
             delta = 0.05 on the obstacle (annotation in the text), 0.2 on the target \
             (risk_bounds), DR-VaR margins saturated after 1 s; cost = sum |u|_1 + distance \
-            of the final position to (3.5,1.5)."
-            .into(),
+            of the final position to (3.5,1.5); branch and bound limited to 120 nodes and a 1% gap."
+                .into(),
         model_step: 0.1,
         control_period: 0.2,
         agents: vec![double_integrator("", 0.0, 1.5, 2.0)],
@@ -162,7 +173,9 @@ fn reach_avoid() -> Scenario {
         }),
         formula: "let avoid [delta = 0.05] = x <= 1 | x >= 2 | y <= 1 | y >= 2;\n\
                   let target = x >= 3 & x <= 4 & y >= 1 & y <= 2;\n\
-                  G[0,4] avoid & F[3,4] target\n"
+                  let safe = G[0,3] avoid;\n\
+                  let arrive = F[2,3] target;\n\
+                  safe & arrive\n"
             .into(),
         risk_bounds: RiskBounds {
             default: None,
@@ -183,7 +196,7 @@ fn reach_avoid() -> Scenario {
             }],
             input_quadratic: 0.0,
         },
-        solver: solver(),
+        solver: solver_with(120),
         runs: 50,
         seed: 7,
     }
@@ -194,9 +207,9 @@ fn narrow_passage() -> Scenario {
         name: "narrow-passage".into(),
         description: "A 2-D single integrator (states x,y; inputs vx,vy with |v| <= 1.5) \
             passes a gap |y| < 0.3 between two walls occupying 1 <= x <= 2 and must be in \
-            [3,3.6]x[-0.5,0.5] some time in [3,4] s. Uniform noise of variance 0.001 on both \
+            [3,3.6]x[-0.5,0.5] some time in [3,4] s. Uniform noise of variance 0.0002 on both \
             positions; delta = 0.05 for the walls, 0.3 for the target (default); DR-VaR \
-            margins saturated after 0.6 s; cost = sum |u|_1 + distance to (3.3,0)."
+            margins saturated after 0.6 s; cost = sum |u|_1 + distance to (3.3,0); branch and bound limited to 120 nodes and a 1% gap."
             .into(),
         model_step: 0.1,
         control_period: 0.2,
@@ -210,7 +223,7 @@ fn narrow_passage() -> Scenario {
         }],
         disturbance: Some(DisturbanceSpec {
             distribution: Distribution::Uniform,
-            variance: Some(0.001),
+            variance: Some(0.0002),
             states: None,
             covariance: None,
             mean: None,
@@ -218,7 +231,9 @@ fn narrow_passage() -> Scenario {
         formula: "let wall_top = x <= 1 | x >= 2 | y <= 0.3;\n\
                   let wall_bottom = x <= 1 | x >= 2 | y >= -0.3;\n\
                   let target = x >= 3 & x <= 3.6 & y >= -0.5 & y <= 0.5;\n\
-                  G[0,4](wall_top & wall_bottom) & F[3,4] target\n"
+                  let pass = G[0,4](wall_top & wall_bottom);\n\
+                  let arrive = F[3,4] target;\n\
+                  pass & arrive\n"
             .into(),
         risk_bounds: RiskBounds {
             default: Some(0.3),
@@ -242,7 +257,7 @@ fn narrow_passage() -> Scenario {
             }],
             input_quadratic: 0.0,
         },
-        solver: solver(),
+        solver: solver_with(120),
         runs: 50,
         seed: 3,
     }

@@ -1,7 +1,7 @@
 //! One closed-loop run: the true system at the model step, the input held over each
 //! control period, the disturbance drawn at every model step.
 
-use super::violations::RiskCheck;
+use super::violations::{reported_definitions, RiskCheck};
 use crate::mpc::{ControllerKind, MpcController, StepRecord};
 use crate::scenario::Prepared;
 use crate::stl::{robustness, satisfied, Trace};
@@ -23,7 +23,7 @@ pub struct RunResult {
     pub satisfied: bool,
     /// Its robustness at step 0.
     pub robustness: f64,
-    /// Satisfaction at step 0 of each named definition.
+    /// Satisfaction at step 0 of each named temporal definition.
     pub subformulas: BTreeMap<String, bool>,
     /// Per risk check (in [`Prepared::checks`] order): whether each unit was violated.
     pub violations: Vec<Vec<bool>>,
@@ -144,10 +144,7 @@ pub fn run_closed_loop(p: &Prepared, kind: ControllerKind, run: usize) -> RunRes
         variables: p.system.variables.clone(),
         data: sim.states.iter().flatten().copied().collect(),
     };
-    let subformulas = p
-        .spec
-        .definitions
-        .iter()
+    let subformulas = reported_definitions(&p.spec)
         .map(|d| {
             let ok = satisfied(&d.formula.nnf(), &trace, 0).unwrap_or(false);
             (d.name.clone(), ok)

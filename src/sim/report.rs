@@ -3,7 +3,7 @@
 use super::closed_loop::RunResult;
 use super::monte_carlo::{run_monte_carlo, SimError};
 use super::stats::{wilson, Summary};
-use super::violations::CheckKind;
+use super::violations::{reported_definitions, CheckKind};
 use crate::mpc::ControllerKind;
 use crate::scenario::Prepared;
 use serde::{Deserialize, Serialize};
@@ -41,7 +41,7 @@ pub struct MonteCarloReport {
     pub satisfied: usize,
     /// 95% Wilson interval of the satisfaction probability.
     pub satisfied_ci: [f64; 2],
-    /// Satisfied count per named definition (at step 0).
+    /// Satisfied count per named temporal definition (at step 0).
     pub subformulas: BTreeMap<String, usize>,
     /// 95% Wilson interval per named definition.
     pub subformulas_ci: BTreeMap<String, [f64; 2]>,
@@ -67,7 +67,7 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
     let satisfied = runs.iter().filter(|r| r.satisfied).count();
     let mut subformulas = BTreeMap::new();
     let mut subformulas_ci = BTreeMap::new();
-    for def in &p.spec.definitions {
+    for def in reported_definitions(&p.spec) {
         let k = runs
             .iter()
             .filter(|r| r.subformulas.get(&def.name).copied().unwrap_or(false))
@@ -119,7 +119,7 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
     let solves: Vec<&crate::mpc::StepRecord> = runs
         .iter()
         .flat_map(|r| r.steps.iter())
-        .filter(|s| s.status.is_some())
+        .filter(|s| s.status.is_some() && !s.reused)
         .collect();
     MonteCarloReport {
         controller: kind,

@@ -9,7 +9,7 @@
 //! skeleton (◇, U, R, a disjunction of temporal formulas) is checked once as a whole at
 //! its step: e.g. `F[2,3] reach` counts the runs that never reach the goal.
 
-use crate::stl::{Formula, Predicate};
+use crate::stl::{Definition, Formula, Predicate, Spec};
 use serde::{Deserialize, Serialize};
 
 /// Upper limit on the number of checked (unit, step) pairs of one formula.
@@ -38,7 +38,17 @@ pub struct RiskCheck {
     pub units: Vec<(Formula, usize)>,
 }
 
-fn is_state_formula(f: &Formula) -> bool {
+/// The definitions reported as sub-specifications: those with a temporal operator (a
+/// state formula such as `avoid1` is only meaningful at the steps where the formula
+/// requires it; it is reported through its violation rate instead).
+pub fn reported_definitions(spec: &Spec) -> impl Iterator<Item = &Definition> {
+    spec.definitions
+        .iter()
+        .filter(|d| !is_state_formula(&d.formula))
+}
+
+/// Whether `f` has no temporal operator.
+pub fn is_state_formula(f: &Formula) -> bool {
     match f {
         Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => true,
         Formula::Not(g) => is_state_formula(g),
