@@ -7,7 +7,7 @@
 
 use riskstl::wasm;
 use serde_json::{json, Value};
-use wasm_bindgen::JsValue;
+use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
 /// A JS value as serde_json (through JSON.stringify).
@@ -20,8 +20,8 @@ fn js(v: &Value) -> JsValue {
     js_sys::JSON::parse(&v.to_string()).unwrap()
 }
 
-fn opts(dt: f64) -> JsValue {
-    js(&json!({ "dt": dt }))
+fn opts(dt: f64) -> Option<wasm::spec::ParseOptionsJs> {
+    Some(js(&json!({ "dt": dt })).unchecked_into())
 }
 
 #[wasm_bindgen_test]
@@ -39,7 +39,7 @@ fn parse_reports_variables_horizon_and_predicates() {
 #[wasm_bindgen_test]
 fn parse_lists_definitions_with_their_delta() {
     let src = "let a [delta = 0.2] = x >= 1;\nlet b = y <= 2;\nG[0,1] (a & b)";
-    let p = val(&wasm::parse(src, JsValue::UNDEFINED).unwrap());
+    let p = val(&wasm::parse(src, None).unwrap());
     assert_eq!(p["definitions"][0]["name"], "a");
     assert_eq!(p["definitions"][0]["delta"], json!(0.2));
     assert_eq!(p["definitions"][1]["delta"], Value::Null);
@@ -53,14 +53,14 @@ fn parse_lists_definitions_with_their_delta() {
 fn parse_error_has_kind_message_and_utf16_span() {
     // '@' is at byte 9 but UTF-16 offset 7: "x ≥ 1 ∧ " has two 3-byte characters.
     let src = "x ≥ 1 ∧ @";
-    let e = val(&wasm::parse(src, JsValue::UNDEFINED).unwrap_err());
+    let e = val(&wasm::parse(src, None).unwrap_err());
     assert_eq!(e["kind"], "parse");
     assert!(!e["message"].as_str().unwrap().is_empty());
     assert_eq!(e["span"]["start"], json!(8));
     assert_eq!(e["span"]["line"], json!(1));
     assert_eq!(e["span"]["column"], json!(9));
     // On the second line.
-    let e = val(&wasm::parse("x >= 1 &\n  @", JsValue::UNDEFINED).unwrap_err());
+    let e = val(&wasm::parse("x >= 1 &\n  @", None).unwrap_err());
     assert_eq!(e["span"]["line"], json!(2));
     assert_eq!(e["span"]["column"], json!(3));
     assert_eq!(e["span"]["start"], json!(11));
@@ -68,9 +68,14 @@ fn parse_error_has_kind_message_and_utf16_span() {
 
 #[wasm_bindgen_test]
 fn bad_parse_options_are_json_errors() {
-    let e = val(&wasm::parse("x >= 0", js(&json!({ "dtt": 1 }))).unwrap_err());
+    let e =
+        val(&wasm::parse("x >= 0", Some(js(&json!({ "dtt": 1 })).unchecked_into())).unwrap_err());
     assert_eq!(e["kind"], "json");
-    let e = wasm::parse("x >= 0", js(&json!({ "dt": "fast" }))).unwrap_err();
+    let e = wasm::parse(
+        "x >= 0",
+        Some(js(&json!({ "dt": "fast" })).unchecked_into()),
+    )
+    .unwrap_err();
     assert_eq!(val(&e)["kind"], "json");
 }
 
@@ -206,15 +211,15 @@ fn random_token_strings_never_panic() {
 fn deep_nesting_is_an_error_not_a_stack_overflow() {
     for depth in [200, 600, 5000] {
         let src = format!("{}x >= 0{}", "(".repeat(depth), ")".repeat(depth));
-        let _ = wasm::parse(&src, JsValue::UNDEFINED);
+        let _ = wasm::parse(&src, None);
         let src = format!("{}x >= 0", "!".repeat(depth));
-        let _ = wasm::parse(&src, JsValue::UNDEFINED);
+        let _ = wasm::parse(&src, None);
         let src = format!("{}x >= 0", "G[0,1] ".repeat(depth));
-        let _ = wasm::parse(&src, JsValue::UNDEFINED);
+        let _ = wasm::parse(&src, None);
     }
     let e = val(&wasm::parse(
         &format!("{}x >= 0{}", "(".repeat(5000), ")".repeat(5000)),
-        JsValue::UNDEFINED,
+        None,
     )
     .unwrap_err());
     assert_eq!(e["kind"], "parse");

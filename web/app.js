@@ -177,8 +177,7 @@ function renderTables() {
   for (const d of s.definitions) {
     const tr = document.createElement('tr');
     const id = `delta-${d.name}`;
-    const count = s.predicates.filter((p) => p.origin === d.name).length;
-    tr.innerHTML = `<th scope="row"><label for="${escapeHtml(id)}"><code>${escapeHtml(d.name)}</code></label></th><td class="num">${count}</td><td></td>`;
+    tr.innerHTML = `<th scope="row"><label for="${escapeHtml(id)}"><code>${escapeHtml(d.name)}</code></label></th><td class="num">${d.predicates}</td><td></td>`;
     const input = document.createElement('input');
     Object.assign(input, { type: 'number', id, min: '0.001', max: '0.999', step: '0.01' });
     input.dataset.testid = `delta-${d.name}`;

@@ -59,6 +59,7 @@ fn summary_of(p: &Prepared) -> ScenarioSummary {
                 name: d.name.clone(),
                 delta: deltas.get(&d.name).copied().flatten(),
                 formula: d.formula.display_with(names, dt).to_string(),
+                predicates: d.formula.predicates().len(),
             })
             .collect(),
         predicates: predicates_of(&p.formula, names, dt),

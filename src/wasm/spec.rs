@@ -27,6 +27,8 @@ pub struct DefinitionInfo {
     pub delta: Option<f64>,
     /// Body (definitions inlined), printed.
     pub formula: String,
+    /// Number of predicate occurrences in the body (nested definitions included).
+    pub predicates: usize,
 }
 
 /// What [`parse`] returns.
@@ -81,8 +83,18 @@ pub fn parse_error(src: &str, e: &ParseError) -> FacadeError {
     err
 }
 
-fn parse_spec(src: &str, options: &JsValue) -> Result<Spec, FacadeError> {
-    let opts: ParseOptions = from_js_or_default(options, "parse options")?;
+#[wasm_bindgen]
+extern "C" {
+    /// `ParseOptions` on the JS side (typed in the .d.ts; checked when converted).
+    #[wasm_bindgen(typescript_type = "ParseOptions")]
+    pub type ParseOptionsJs;
+}
+
+fn parse_spec(src: &str, options: Option<ParseOptionsJs>) -> Result<Spec, FacadeError> {
+    let opts: ParseOptions = match options {
+        Some(v) => from_js_or_default(&v.into(), "parse options")?,
+        None => ParseOptions::default(),
+    };
     stl::parse(src, &opts).map_err(|e| parse_error(src, &e))
 }
 
@@ -94,11 +106,8 @@ fn parse_spec(src: &str, options: &JsValue) -> Result<Spec, FacadeError> {
 /// Throws `{ kind: "parse", message, span }` pointing at the mistake, or
 /// `{ kind: "json" }` for malformed options.
 #[wasm_bindgen(js_name = parse, unchecked_return_type = "ParsedSpec")]
-pub fn parse(
-    src: &str,
-    #[wasm_bindgen(unchecked_param_type = "ParseOptions | undefined")] options: JsValue,
-) -> Result<JsValue, JsValue> {
-    let spec = parse_spec(src, &options)?;
+pub fn parse(src: &str, options: Option<ParseOptionsJs>) -> Result<JsValue, JsValue> {
+    let spec = parse_spec(src, options)?;
     let nnf = spec.formula.nnf();
     let (names, dt) = (&spec.variables, spec.dt);
     let parsed = ParsedSpec {
@@ -114,6 +123,7 @@ pub fn parse(
                 name: d.name.clone(),
                 delta: d.delta,
                 formula: d.formula.display_with(names, dt).to_string(),
+                predicates: d.formula.predicates().len(),
             })
             .collect(),
         predicates: predicates_of(&nnf, names, dt),
@@ -188,9 +198,9 @@ pub fn robustness(
     src: &str,
     #[wasm_bindgen(unchecked_param_type = "TraceInput")] trace: JsValue,
     t: Option<usize>,
-    #[wasm_bindgen(unchecked_param_type = "ParseOptions | undefined")] options: JsValue,
+    options: Option<ParseOptionsJs>,
 ) -> Result<JsValue, JsValue> {
-    let spec = parse_spec(src, &options)?;
+    let spec = parse_spec(src, options)?;
     let input: TraceInput = from_js(&trace, "trace")?;
     let trace = trace_for(&spec, input)?;
     let t = t.unwrap_or(0);

@@ -37,6 +37,8 @@ export interface DefinitionInfo {
   name: string;
   delta: number | null;
   formula: string;
+  /** Predicate occurrences in the body (nested definitions included). */
+  predicates: number;
 }
 
 export interface ParsedSpec {
