@@ -30,6 +30,18 @@ for (const workers of WORKER_COUNTS) {
     await page.fill(`[data-testid=${id}]`, String(v));
     await page.dispatchEvent(`[data-testid=${id}]`, 'change');
   }
+  if (process.env.SCENARIO_FILE) {
+    const text = readFileSync(process.env.SCENARIO_FILE, 'utf8');
+    await page.fill('[data-testid=scenario-json]', text);
+    await page.waitForFunction(
+      (solver) => JSON.stringify(window.riskstl.state.scenario.solver) === solver,
+      JSON.stringify(JSON.parse(text).solver),
+    );
+    for (const [id, v] of [['runs', RUNS], ['seed', SEED]]) {
+      await page.fill(`[data-testid=${id}]`, String(v));
+      await page.dispatchEvent(`[data-testid=${id}]`, 'change');
+    }
+  }
   await page.check('input[name=mode][value=both]');
   const t0 = await page.evaluate(() => performance.now());
   await page.click('[data-testid=run]');

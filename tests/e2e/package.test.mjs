@@ -21,9 +21,17 @@ await page.goto(`${srv.url}example.html`);
 
 await t.run('README usage example runs in the browser', async () => {
   const example = readFileSync(join(ROOT, 'tests', 'e2e', 'usage-example.js'), 'utf8');
-  const readme = readFileSync(join(ROOT, 'README.md'), 'utf8');
-  if (readme.includes("from './pkg/riskstl.js'")) {
-    assert(readme.includes(example.trim()), 'README shows tests/e2e/usage-example.js verbatim');
+  // Every README that shows the example shows exactly this file (web/README.md does).
+  for (const file of ['README.md', join('web', 'README.md')]) {
+    let readme = '';
+    try {
+      readme = readFileSync(join(ROOT, file), 'utf8');
+    } catch {
+      continue;
+    }
+    if (readme.includes("from './pkg/riskstl.js'")) {
+      assert(readme.includes(example.trim()), `${file} shows tests/e2e/usage-example.js verbatim`);
+    }
   }
   await page.addScriptTag({ type: 'module', content: example });
   await page.waitForFunction(() => true);
