@@ -5,8 +5,9 @@
 
 export function defaultWorkerCount() {
   const cores = navigator.hardwareConcurrency || 1;
-  // Leave one core for the page when there are several.
-  return Math.max(1, Math.min(8, cores > 2 ? cores - 1 : cores));
+  // Leave one core for the page (benches/browser: with as many workers as cores, the main
+  // thread is starved into >100 ms tasks).
+  return Math.max(1, Math.min(8, cores - 1));
 }
 
 export class WorkerPool {
