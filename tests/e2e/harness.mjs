@@ -30,6 +30,8 @@ export async function startServer() {
     cwd: WEB,
     stdio: ['ignore', 'ignore', 'ignore'],
   });
+  // Never leave the server behind, even when a test throws before calling stop().
+  process.on('exit', () => proc.kill('SIGTERM'));
   const url = `http://127.0.0.1:${port}/`;
   for (let i = 0; i < 100; i++) {
     try {
