@@ -1,9 +1,15 @@
 //! `riskstl milp solve FILE.mps [--time-limit S] [--gap G]`: solve an MPS file with our
 //! branch and bound and print `{status, objective, best_bound, nodes, time_ms}`.
-use crate::args::{print_json, Args};
+//!
+//! `riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]`:
+//! write the MILP of control step `T` of run 0 (the problem the MPC solves) as free MPS,
+//! so that any other solver can be compared on the identical problem.
+use crate::args::{print_json, write_stdout, Args};
+use crate::cmd_scenario::{load, scenario_error};
 use crate::CliError;
-use riskstl::milp::mps::read_mps;
+use riskstl::milp::mps::{read_mps, write_mps};
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
+use riskstl::mpc::{step_problem, ControllerKind};
 use serde::Serialize;
 
 /// What `milp solve` prints.
@@ -21,11 +27,10 @@ struct SolveReport {
 pub fn run(argv: &[String]) -> Result<(), CliError> {
     match argv.first().map(String::as_str) {
         Some("solve") => solve(&argv[1..]),
-        Some("export") => Err(CliError::user(
-            "milp export needs the MPC layer (not available yet)",
-        )),
+        Some("export") => export(&argv[1..]),
         _ => Err(CliError::user(
-            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G]",
+            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G]\n       \
+             riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]",
         )),
     }
 }
@@ -57,4 +62,54 @@ fn solve(argv: &[String]) -> Result<(), CliError> {
         time_ms: sol.time_ms,
         lp_count: sol.lp_count,
     })
+}
+
+/// What `milp export --out FILE` prints.
+#[derive(Serialize)]
+struct ExportReport {
+    file: String,
+    columns: usize,
+    rows: usize,
+    binaries: usize,
+}
+
+fn export(argv: &[String]) -> Result<(), CliError> {
+    let args = Args::parse(argv, &[])?;
+    args.only(&["kind", "step", "out"])?;
+    let [name] = args.positional.as_slice() else {
+        return Err(CliError::user(
+            "milp export needs exactly one SCENARIO (a preset name or a scenario file)",
+        ));
+    };
+    let kind = match args.get("kind").unwrap_or("nominal") {
+        "nominal" => ControllerKind::Nominal,
+        "tightened" => ControllerKind::Tightened,
+        other => {
+            return Err(CliError::user(format!(
+                "--kind: '{other}' is neither 'nominal' nor 'tightened'"
+            )))
+        }
+    };
+    let step = match args.get("step") {
+        None => 0,
+        Some(v) => v
+            .parse::<usize>()
+            .map_err(|_| CliError::user(format!("--step: '{v}' is not a step index")))?,
+    };
+    let prepared = load(name)?.prepare().map_err(scenario_error)?;
+    let milp = step_problem(&prepared, kind, step).map_err(|e| CliError::user(e.to_string()))?;
+    let text = write_mps(&milp.problem);
+    match args.get("out") {
+        None => write_stdout(text.trim_end()),
+        Some(path) => {
+            std::fs::write(path, &text)
+                .map_err(|e| CliError::user(format!("cannot write {path}: {e}")))?;
+            print_json(&ExportReport {
+                file: path.to_string(),
+                columns: milp.problem.vars.len(),
+                rows: milp.problem.rows.len(),
+                binaries: milp.problem.n_integer(),
+            })
+        }
+    }
 }

@@ -44,9 +44,10 @@ commands:
   tighten FORMULA --system S.json --delta D [--measure M] [--saturate-after S]
   risk FORMULA --runs R.json --measure M --delta D
   milp solve FILE.mps [--time-limit S] [--gap G]
-  milp export ...
-  scenario show NAME | scenario check FILE
-  experiment paper [--runs N] [--seed S] [--out DIR]
+  milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]
+  scenario show [NAME] | scenario check FILE|NAME
+  experiment paper|FILE.json [--runs N] [--seed S] [--out DIR] [--quiet]
+  simulate SCENARIO.json [--runs N] [--seed S] [--out DIR] [--quiet]   (same as experiment)
 
 FORMULA is the text itself or @path/to/file.stl";
 
@@ -59,7 +60,7 @@ fn main() -> ExitCode {
         Some("risk") => cmd_risk::risk(&argv[1..]),
         Some("milp") => cmd_milp::run(&argv[1..]),
         Some("scenario") => cmd_scenario::run(&argv[1..]),
-        Some("experiment") => cmd_experiment::run(&argv[1..]),
+        Some("experiment") | Some("simulate") => cmd_experiment::run(&argv[1..]),
         Some("-h") | Some("--help") | Some("help") => {
             println!("{USAGE}");
             Ok(())
