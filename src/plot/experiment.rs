@@ -155,7 +155,12 @@ pub fn trajectories_svg(
 ) -> Result<String, PlotError> {
     let boxes = regions(p);
     let all: Vec<&RunResult> = panels.iter().flat_map(|(_, r)| r.iter()).collect();
-    let w = window(p, &all, &boxes);
+    // Plot area of one panel in pixels: 560 x 520 less margins, labels and the caption.
+    let w = equal_aspect(
+        window(p, &all, &boxes),
+        560.0 - 24.0 - 50.0,
+        520.0 - 24.0 - 40.0 - 30.0,
+    );
     let mut svg = String::new();
     {
         let width = 560 * panels.len().max(1) as u32;
@@ -208,4 +213,18 @@ pub fn experiment_svg(p: &Prepared, results: &ExperimentResults) -> Result<Strin
             (right.as_str(), results.tightened_runs.as_slice()),
         ],
     )
+}
+
+/// Widen the shorter side of the window `((x0, x1), (y0, y1))` about its centre so that one
+/// metre is as long on both axes of a `px_w` × `px_h` plot area (squares stay square).
+fn equal_aspect(w: ((f64, f64), (f64, f64)), px_w: f64, px_h: f64) -> ((f64, f64), (f64, f64)) {
+    let ((x0, x1), (y0, y1)) = w;
+    let (dx, dy) = (x1 - x0, y1 - y0);
+    if !(dx > 0.0 && dy > 0.0 && px_w > 0.0 && px_h > 0.0) {
+        return w;
+    }
+    let scale = (dx / px_w).max(dy / px_h); // metres per pixel
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let (hx, hy) = (scale * px_w / 2.0, scale * px_h / 2.0);
+    ((cx - hx, cx + hx), (cy - hy, cy + hy))
 }
