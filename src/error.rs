@@ -11,6 +11,9 @@ pub enum Error {
     /// Trace evaluation.
     #[error(transparent)]
     Eval(#[from] crate::stl::EvalError),
+    /// Reading a trace (CSV or rows).
+    #[error(transparent)]
+    Trace(#[from] crate::stl::TraceError),
     /// Risk layer.
     #[error(transparent)]
     Risk(#[from] crate::risk::RiskError),
@@ -20,6 +23,18 @@ pub enum Error {
     /// MILP layer.
     #[error(transparent)]
     Milp(#[from] crate::milp::MilpError),
+    /// Scenario validation (names the offending field).
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// Receding-horizon control.
+    #[error(transparent)]
+    Mpc(#[from] crate::mpc::MpcError),
+    /// Simulation and Monte Carlo.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    /// Figures.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// Input/output (CLI files, CSV, JSON).
     #[error("{0}")]
     Io(String),
