@@ -9,7 +9,7 @@
 
 use super::format::{Agent, Distribution, DisturbanceSpec, Dynamics};
 use super::ScenarioError;
-use crate::system::{Disturbance, LinearSystem, NoiseModel};
+use crate::system::{presets, Disturbance, LinearSystem, NoiseModel};
 use nalgebra::{DMatrix, DVector};
 
 /// An agent's model before stacking.
@@ -25,30 +25,20 @@ fn err(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
 }
 
 fn preset_model(dynamics: &Dynamics, dt: f64, field: &str) -> Result<AgentModel, ScenarioError> {
-    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let preset = |sys: Result<LinearSystem, crate::system::SystemError>| {
+        let sys = sys.map_err(|e| err(field, e.to_string()))?;
+        Ok(AgentModel {
+            a: sys.a_at(0).clone(),
+            b: sys.b_at(0).clone(),
+            states: sys.variables,
+            inputs: sys.inputs,
+        })
+    };
     match dynamics {
-        Dynamics::DoubleIntegrator2d => {
-            let mut a = DMatrix::identity(4, 4);
-            a[(0, 2)] = dt;
-            a[(1, 3)] = dt;
-            let mut b = DMatrix::zeros(4, 2);
-            b[(0, 0)] = dt * dt / 2.0;
-            b[(1, 1)] = dt * dt / 2.0;
-            b[(2, 0)] = dt;
-            b[(3, 1)] = dt;
-            Ok(AgentModel {
-                states: names(&["x", "y", "vx", "vy"]),
-                inputs: names(&["ax", "ay"]),
-                a,
-                b,
-            })
-        }
-        Dynamics::SingleIntegrator => Ok(AgentModel {
-            states: names(&["x", "y"]),
-            inputs: names(&["vx", "vy"]),
-            a: DMatrix::identity(2, 2),
-            b: DMatrix::identity(2, 2) * dt,
-        }),
+        // states [x, y, vx, vy], inputs [ax, ay]
+        Dynamics::DoubleIntegrator2d => preset(presets::double_integrator_2d(dt)),
+        // states [x, y], inputs [vx, vy]
+        Dynamics::SingleIntegrator => preset(presets::single_integrator(2, dt)),
         Dynamics::Matrices(m) => {
             let n = m.states.len();
             let k = m.inputs.len();
