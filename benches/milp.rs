@@ -5,7 +5,8 @@
 //! `scripts/bench-highs.py` (HiGHS on the same files, with the ratio).
 //!
 //! Run: `cargo bench --bench milp` (release). Short: each problem is solved 3 times.
-//! `MILP_BENCH_SCALING=1` adds nodes/time versus horizon; `MILP_BENCH_ABLATION_2X16=1`
+//! `MILP_BENCH_ONLY=name` keeps the problems whose name contains `name` (and skips
+//! the extras; `MILP_BENCH_ABLATION=1` then runs the settings ablation on the first). `MILP_BENCH_SCALING=1` adds nodes/time versus horizon; `MILP_BENCH_ABLATION_2X16=1`
 //! the settings ablation on the two-agent problem.
 
 use riskstl::milp::clock::Clock;
@@ -39,6 +40,10 @@ fn main() {
         ..BnbSettings::default()
     });
     let mut json = String::from("{");
+    let only = std::env::var("MILP_BENCH_ONLY").ok();
+    if let Some(f) = &only {
+        problems.retain(|(name, _)| name.contains(f.as_str()));
+    }
     for (i, (name, p)) in problems.iter().enumerate() {
         let _ = std::fs::write(out.join(format!("{name}.mps")), write_mps(p));
         let mut best = f64::INFINITY;
@@ -63,6 +68,17 @@ fn main() {
             sol.lp_count,
             best
         );
+        if let Some(x) = &sol.x {
+            // how much of the search is proof: restart from the optimum as warm start
+            let c = Clock::start();
+            let warm = solver.solve(p, Some(x)).expect("valid benchmark problem");
+            println!(
+                "  {name} from optimal start: nodes {} lps {} {:.4} s",
+                warm.nodes,
+                warm.lp_count,
+                c.seconds()
+            );
+        }
         let sep = if i == 0 { "" } else { "," };
         let _ = write!(
             json,
@@ -75,6 +91,14 @@ fn main() {
         );
     }
     json.push('}');
+    if only.is_some() {
+        if std::env::var("MILP_BENCH_ABLATION").is_ok() {
+            if let Some((_, p)) = problems.first() {
+                ablation(p);
+            }
+        }
+        return;
+    }
     lp_timing(&problems[1].1);
     ablation(&problems[1].1);
     if std::env::var("MILP_BENCH_SCALING").is_ok() {
@@ -127,6 +151,56 @@ fn ablation(p: &MilpProblem) {
             "heuristics every 50 nodes",
             BnbSettings {
                 heuristic_frequency: 50,
+                ..base.clone()
+            },
+        ),
+        (
+            "strong 2",
+            BnbSettings {
+                strong_candidates: 2,
+                ..base.clone()
+            },
+        ),
+        (
+            "strong 3",
+            BnbSettings {
+                strong_candidates: 3,
+                ..base.clone()
+            },
+        ),
+        (
+            "strong 2, reliability 2",
+            BnbSettings {
+                strong_candidates: 2,
+                reliability: 2,
+                ..base.clone()
+            },
+        ),
+        (
+            "strong 8",
+            BnbSettings {
+                strong_candidates: 8,
+                ..base.clone()
+            },
+        ),
+        (
+            "no dive",
+            BnbSettings {
+                dive_lps: 0,
+                ..base.clone()
+            },
+        ),
+        (
+            "propagation 1 pass",
+            BnbSettings {
+                propagation_passes: 1,
+                ..base.clone()
+            },
+        ),
+        (
+            "lp_tol 1e-7",
+            BnbSettings {
+                lp_tol: 1e-7,
                 ..base.clone()
             },
         ),

@@ -367,6 +367,11 @@ fn clarabel_settings(t: &LpTuning) -> DefaultSettings<f64> {
         equilibrate_enable: t.equilibrate,
         presolve_enable: false,
         max_threads: 1,
+        // Node LPs need ~1e-8 accuracy, not Clarabel's 1e-13 refinement default:
+        // fewer refinement solves per IPM iteration (paper step 1: ~10% less time).
+        iterative_refinement_max_iter: 3,
+        iterative_refinement_reltol: 1e-10,
+        iterative_refinement_abstol: 1e-10,
         ..DefaultSettings::default()
     }
 }
