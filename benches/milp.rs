@@ -198,9 +198,9 @@ fn ablation(p: &MilpProblem) {
             },
         ),
         (
-            "lp_tol 1e-7",
+            "lp_tol 1e-8",
             BnbSettings {
-                lp_tol: 1e-7,
+                lp_tol: 1e-8,
                 ..base.clone()
             },
         ),

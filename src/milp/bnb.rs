@@ -104,7 +104,7 @@ impl Default for BnbSettings {
             strong_candidates: 4,
             reliability: 1,
             lp_max_iter: 100,
-            lp_tol: 1e-8,
+            lp_tol: 1e-7,
         }
     }
 }
