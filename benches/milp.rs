@@ -91,6 +91,7 @@ fn main() {
         );
     }
     json.push('}');
+    let _ = std::fs::write(out.join("riskstl.json"), &json);
     if only.is_some() {
         if std::env::var("MILP_BENCH_ABLATION").is_ok() {
             if let Some((_, p)) = problems.first() {
@@ -107,7 +108,6 @@ fn main() {
     if std::env::var("MILP_BENCH_ABLATION_2X16").is_ok() {
         ablation(&problems[2].1);
     }
-    let _ = std::fs::write(out.join("riskstl.json"), json);
 }
 
 /// Node/LP counts of setting variants on one problem (counts are machine independent).
