@@ -17,10 +17,14 @@ fn val(v: &JsValue) -> Value {
     serde_json::from_str(&s).unwrap()
 }
 
+/// A run without its timings and without the `reused` flag of a step: a batch solves the
+/// first control step (identical in every run) once and marks it reused in the others,
+/// a single run solves it itself; the numbers are the same.
 fn without_timings(mut v: Value) -> Value {
     match &mut v {
         Value::Object(m) => {
             m.remove("solve_ms");
+            m.remove("reused");
             for x in m.values_mut() {
                 *x = without_timings(x.take());
             }
