@@ -52,6 +52,19 @@ pub enum SolveStatus {
     NumericalTrouble,
 }
 
+/// Which method solves the node relaxations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LpEngine {
+    /// Our dual simplex ([`super::simplex`]), warm-started from the parent's basis, with
+    /// Clarabel as the fallback when it cannot conclude; Clarabel alone for quadratic
+    /// objectives.
+    #[default]
+    Simplex,
+    /// Clarabel's interior-point method for every relaxation (no warm start).
+    Clarabel,
+}
+
 /// Branch-and-bound limits and tolerances.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -86,6 +99,8 @@ pub struct BnbSettings {
     pub lp_max_iter: u32,
     /// Gap and feasibility tolerance of the relaxations.
     pub lp_tol: f64,
+    /// Relaxation solver.
+    pub lp_engine: LpEngine,
 }
 
 impl Default for BnbSettings {
@@ -105,6 +120,7 @@ impl Default for BnbSettings {
             reliability: 1,
             lp_max_iter: 100,
             lp_tol: 1e-7,
+            lp_engine: LpEngine::Simplex,
         }
     }
 }

@@ -9,7 +9,8 @@ pub mod mps;
 pub mod presolve;
 pub mod propagate;
 pub mod relax;
+pub mod simplex;
 pub mod synthetic;
 
-pub use bnb::{BnbSettings, BranchAndBound, MilpSolution, MilpSolver, SolveStatus};
+pub use bnb::{BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus};
 pub use model::{MilpError, MilpProblem, Row, VarKind, Variable};

@@ -1,4 +1,4 @@
-//! `riskstl milp solve FILE.mps [--time-limit S] [--gap G]`: solve an MPS file with our
+//! `riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel]`: solve an MPS file with our
 //! branch and bound and print `{status, objective, best_bound, nodes, time_ms}`.
 //!
 //! `riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]`:
@@ -8,7 +8,7 @@ use crate::args::{print_json, write_stdout, Args};
 use crate::cmd_scenario::{load, scenario_error};
 use crate::CliError;
 use riskstl::milp::mps::{read_mps, write_mps};
-use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
+use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpSolver, SolveStatus};
 use riskstl::mpc::{step_problem, ControllerKind};
 use serde::Serialize;
 
@@ -29,7 +29,7 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
         Some("solve") => solve(&argv[1..]),
         Some("export") => export(&argv[1..]),
         _ => Err(CliError::user(
-            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G]\n       \
+            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel]\n       \
              riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]",
         )),
     }
@@ -37,7 +37,7 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
 
 fn solve(argv: &[String]) -> Result<(), CliError> {
     let args = Args::parse(argv, &[])?;
-    args.only(&["time-limit", "gap"])?;
+    args.only(&["time-limit", "gap", "lp-engine"])?;
     let [path] = args.positional.as_slice() else {
         return Err(CliError::user("milp solve needs exactly one FILE.mps"));
     };
@@ -50,6 +50,15 @@ fn solve(argv: &[String]) -> Result<(), CliError> {
     }
     if let Some(g) = args.get_f64("gap")? {
         settings.rel_gap = g;
+    }
+    match args.get("lp-engine") {
+        None | Some("simplex") => settings.lp_engine = LpEngine::Simplex,
+        Some("clarabel") => settings.lp_engine = LpEngine::Clarabel,
+        Some(other) => {
+            return Err(CliError::user(format!(
+                "--lp-engine must be simplex or clarabel, not '{other}'"
+            )))
+        }
     }
     let sol = BranchAndBound::new(settings)
         .solve(&problem, None)

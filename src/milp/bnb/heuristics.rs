@@ -1,5 +1,8 @@
-//! Primal heuristics: fix-and-solve and a batch-fixing dive.
+//! Primal heuristics: lock-based rounding, fix-and-solve and a batch-fixing dive.
 //!
+//! *Lock-based rounding* (the "simple rounding" of SCIP, Achterberg 2007) rounds each
+//! fractional integer in a direction no row locks (moving it that way cannot violate any
+//! row); it gives up when a variable is locked both ways.
 //! *Fix-and-solve* rounds every integer variable of a relaxation solution, fixes it, and
 //! solves the LP over the continuous variables. The *dive* repeatedly fixes the integer
 //! variables that are already integral plus the least fractional quarter of the others
@@ -17,6 +20,23 @@ impl Search<'_> {
         if self.s.dive_lps > 0 {
             self.dive(x, lo, hi);
         }
+    }
+
+    /// Round every fractional integer of `x` in an unlocked direction and offer the point.
+    pub(super) fn lock_round(&mut self, x: &[f64]) -> bool {
+        let mut y = x.to_vec();
+        for (k, &j) in self.ints.iter().enumerate() {
+            let f = x[j] - x[j].floor();
+            if f <= self.s.int_tol || f >= 1.0 - self.s.int_tol {
+                continue;
+            }
+            y[j] = match self.locks[k] {
+                (0, _) => x[j].floor(),
+                (_, 0) => x[j].ceil(),
+                _ => return false,
+            };
+        }
+        self.offer(&y)
     }
 
     /// Fix all integers at their rounded values and solve the rest. Returns whether a

@@ -5,9 +5,10 @@ use super::super::model::{MilpProblem, VarKind};
 use super::super::presolve::{presolve, Presolved};
 use super::super::propagate::propagate;
 use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
+use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings};
 use super::pseudocost::PseudoCosts;
 use super::strong::ChildEval;
-use super::{BnbSettings, MilpSolution, SolveStatus};
+use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -135,6 +136,13 @@ pub(super) struct Search<'a> {
     pub(super) tuning: LpTuning,
     /// The root relaxation was unbounded.
     unbounded: bool,
+    /// The warm-started dual simplex (linear objectives, [`LpEngine::Simplex`]).
+    simplex: Option<DualSimplex>,
+    /// Relaxations the simplex handed to Clarabel.
+    pub(super) simplex_failures: usize,
+    /// Per integer position: (down-locks, up-locks), the rows that moving the variable
+    /// down (up) can violate.
+    pub(super) locks: Vec<(u32, u32)>,
 }
 
 impl<'a> Search<'a> {
@@ -163,7 +171,38 @@ impl<'a> Search<'a> {
                 equilibrate: true,
             },
             unbounded: false,
+            simplex: match s.lp_engine {
+                LpEngine::Simplex => DualSimplex::new(p, SimplexSettings::default()),
+                LpEngine::Clarabel => None,
+            },
+            simplex_failures: 0,
+            locks: Vec::new(),
         }
+        .with_locks()
+    }
+
+    fn with_locks(mut self) -> Self {
+        let mut pos = vec![usize::MAX; self.p.vars.len()];
+        for (k, &j) in self.ints.iter().enumerate() {
+            pos[j] = k;
+        }
+        let mut locks = vec![(0u32, 0u32); self.ints.len()];
+        for r in &self.p.rows {
+            let (lf, uf) = (r.lower.is_finite(), r.upper.is_finite());
+            for &(j, a) in &r.coeffs {
+                let Some(l) = pos.get(j).and_then(|&k| locks.get_mut(k)) else {
+                    continue;
+                };
+                if (a > 0.0 && uf) || (a < 0.0 && lf) {
+                    l.1 += 1;
+                }
+                if (a > 0.0 && lf) || (a < 0.0 && uf) {
+                    l.0 += 1;
+                }
+            }
+        }
+        self.locks = locks;
+        self
     }
 
     /// Prune threshold: nodes with a bound at or above it cannot improve enough.
@@ -208,9 +247,31 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Relaxation over full bounds, with one retry on failure.
+    /// Relaxation over full bounds: the dual simplex from its current basis when
+    /// available (a node whose bound reaches the cutoff comes back `Infeasible`, i.e.
+    /// pruned), else or on its failure Clarabel, with one retry.
     pub(super) fn lp(&mut self, lo: &[f64], hi: &[f64]) -> LpOutcome {
         self.lp_count += 1;
+        let cutoff = self.cutoff();
+        if let Some(sx) = self.simplex.as_mut() {
+            match sx.solve(lo, hi, cutoff) {
+                SimplexOutcome::Optimal { x, objective } => {
+                    return LpOutcome::Optimal {
+                        x,
+                        objective,
+                        bound: objective,
+                    }
+                }
+                SimplexOutcome::Cutoff { .. } | SimplexOutcome::Infeasible => {
+                    return LpOutcome::Infeasible
+                }
+                SimplexOutcome::Failed => {
+                    self.simplex_failures += 1;
+                    let slack = sx.slack_basis();
+                    sx.set_basis(&slack);
+                }
+            }
+        }
         let out = solve_relaxation(self.p, lo, hi, &self.tuning);
         if out != LpOutcome::Failed {
             return out;
@@ -436,7 +497,9 @@ impl<'a> Search<'a> {
             }
             return Vec::new();
         }
-        self.offer(&x);
+        if !self.offer(&x) {
+            self.lock_round(&x);
+        }
         let freq = self.s.heuristic_frequency;
         if node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)) {
             self.heuristics(&x, lo, hi);

@@ -1,0 +1,379 @@
+//! The iterations of the dual simplex method (see the parent module).
+//!
+//! With leaving row `r` (basic column `p` outside its bounds), `ρ = e_rᵀ B^{-1}` and the
+//! pivot row `α_j = ρ a_j`, the dual moves by `θ ρ` so that `d_j ← d_j + θ α_j` and
+//! `d_p = θ`: `θ ≥ 0` when `p` leaves at its lower bound, `θ ≤ 0` at its upper bound.
+//! Writing `θ = s t` (`s = ±1`, `t ≥ 0`), a column at its lower bound limits `t` when
+//! `s α_j < 0`, one at its upper bound when `s α_j > 0`, a free one whenever `α_j ≠ 0`.
+
+// Dense index loops over several parallel arrays are the clearest form here.
+#![allow(clippy::needless_range_loop)]
+
+use super::{ColStatus, DualSimplex, SimplexOutcome, ARTIFICIAL, NONE, REFACTOR};
+
+impl DualSimplex {
+    /// Factorise the current basis, repairing a singular one with logicals.
+    fn refactor(&mut self) -> bool {
+        for _ in 0..3 {
+            let cols: Vec<Vec<(usize, f64)>> = self.head.iter().map(|&j| self.column(j)).collect();
+            match self.lu.factor(&cols) {
+                Ok(()) => {
+                    self.factored = true;
+                    return true;
+                }
+                Err(s) => {
+                    for (&i, &row) in s.positions.iter().zip(&s.rows) {
+                        let out = self.head[i];
+                        let logical = self.n + row;
+                        if self.pos[logical] != NONE {
+                            return false;
+                        }
+                        self.pos[out] = NONE;
+                        self.status[out] = if self.lo[out].is_finite() {
+                            ColStatus::Lower
+                        } else if self.hi[out].is_finite() {
+                            ColStatus::Upper
+                        } else {
+                            ColStatus::Zero
+                        };
+                        self.head[i] = logical;
+                        self.pos[logical] = i;
+                        self.status[logical] = ColStatus::Basic;
+                    }
+                    self.weights.iter_mut().for_each(|w| *w = 1.0);
+                }
+            }
+        }
+        false
+    }
+
+    /// Reduced costs of all columns from `Bᵀ y = c_B`.
+    fn compute_duals(&mut self) {
+        let mut y: Vec<f64> = self.head.iter().map(|&j| self.cost[j]).collect();
+        self.lu.btran(&mut y);
+        for j in 0..self.n {
+            if self.pos[j] != NONE {
+                self.d[j] = 0.0;
+                continue;
+            }
+            let mut s = self.cost[j];
+            for &(i, a) in &self.col_idx[self.col_start[j]..self.col_start[j + 1]] {
+                s -= y[i] * a;
+            }
+            self.d[j] = s;
+        }
+        for i in 0..self.m {
+            let j = self.n + i;
+            self.d[j] = if self.pos[j] != NONE { 0.0 } else { y[i] };
+        }
+    }
+
+    /// Put every nonbasic column at the bound its reduced cost asks for (artificial if
+    /// missing) and set its value.
+    fn place_nonbasic(&mut self) {
+        let tol = self.settings.dual_tol;
+        for j in 0..self.n + self.m {
+            if self.pos[j] != NONE {
+                self.artificial[j] = false;
+                continue;
+            }
+            let (l, h, d) = (self.lo[j], self.hi[j], self.d[j]);
+            let (lf, hf) = (l.is_finite(), h.is_finite());
+            let want = if (lf && hf && l == h) || d > tol {
+                ColStatus::Lower
+            } else if d < -tol {
+                ColStatus::Upper
+            } else {
+                match self.status[j] {
+                    ColStatus::Lower if lf => ColStatus::Lower,
+                    ColStatus::Upper if hf => ColStatus::Upper,
+                    _ if lf => ColStatus::Lower,
+                    _ if hf => ColStatus::Upper,
+                    _ => ColStatus::Zero,
+                }
+            };
+            self.status[j] = want;
+            let (v, art) = match want {
+                ColStatus::Lower if lf => (l, false),
+                ColStatus::Lower => (-ARTIFICIAL, true),
+                ColStatus::Upper if hf => (h, false),
+                ColStatus::Upper => (ARTIFICIAL, true),
+                _ => (0.0, false),
+            };
+            self.x[j] = v;
+            self.artificial[j] = art;
+        }
+    }
+
+    /// Basic values from `B x_B = −N x_N`.
+    fn compute_primal(&mut self) {
+        let mut rhs = vec![0.0; self.m];
+        for j in 0..self.n {
+            if self.pos[j] == NONE && self.x[j] != 0.0 {
+                let v = self.x[j];
+                for &(i, a) in &self.col_idx[self.col_start[j]..self.col_start[j + 1]] {
+                    rhs[i] -= a * v;
+                }
+            }
+        }
+        for i in 0..self.m {
+            let j = self.n + i;
+            if self.pos[j] == NONE {
+                rhs[i] += self.x[j];
+            }
+        }
+        self.lu.ftran(&mut rhs);
+        for (i, &j) in self.head.iter().enumerate() {
+            self.x[j] = rhs[i];
+        }
+    }
+
+    /// Factorise and recompute duals, nonbasic placement and primal values.
+    fn reinvert(&mut self) -> bool {
+        if !self.refactor() {
+            return false;
+        }
+        self.compute_duals();
+        self.place_nonbasic();
+        self.compute_primal();
+        true
+    }
+
+    /// Leaving row by dual steepest edge: `(row, infeasibility, leaves at lower)`.
+    fn price(&self) -> Option<(usize, bool)> {
+        let tol = self.settings.primal_tol;
+        let mut best: Option<(usize, bool)> = None;
+        let mut best_score = -1.0;
+        for (i, &j) in self.head.iter().enumerate() {
+            let (x, l, h) = (self.x[j], self.lo[j], self.hi[j]);
+            let (inf, low) = if x < l - tol * (1.0 + l.abs()) {
+                (l - x, true)
+            } else if x > h + tol * (1.0 + h.abs()) {
+                (x - h, false)
+            } else {
+                continue;
+            };
+            let w = self.weights[i];
+            let score = if w.is_finite() {
+                inf * inf / w.max(1e-12)
+            } else {
+                0.0
+            };
+            if score > best_score {
+                best_score = score;
+                best = Some((i, low));
+            }
+        }
+        best
+    }
+
+    /// The pivot row `α_j = ρ a_j` for all columns (basic ones are not used).
+    fn pivot_row(&self, rho: &[f64], alpha: &mut [f64]) {
+        alpha.iter_mut().for_each(|a| *a = 0.0);
+        for (i, &r) in rho.iter().enumerate() {
+            if r == 0.0 {
+                continue;
+            }
+            for &(j, a) in &self.row_idx[self.row_start[i]..self.row_start[i + 1]] {
+                alpha[j] += r * a;
+            }
+            alpha[self.n + i] = -r;
+        }
+    }
+
+    /// Harris' two-pass ratio test: the entering column and the step `t ≥ 0`.
+    fn ratio_test(&self, alpha: &[f64], s: f64) -> Option<(usize, f64)> {
+        let (tol_d, tol_p) = (self.settings.dual_tol, self.settings.pivot_tol);
+        let ratio = |j: usize| -> Option<(f64, f64)> {
+            let a = s * alpha[j];
+            let d = self.d[j];
+            match self.status[j] {
+                ColStatus::Basic => None,
+                _ if self.lo[j] == self.hi[j] => None,
+                ColStatus::Lower if a < -tol_p => Some((d.max(0.0) / -a, (d + tol_d) / -a)),
+                ColStatus::Upper if a > tol_p => Some(((-d).max(0.0) / a, (tol_d - d) / a)),
+                ColStatus::Zero if a.abs() > tol_p => Some((0.0, tol_d / a.abs())),
+                _ => None,
+            }
+        };
+        let mut tmax = f64::INFINITY;
+        for j in 0..self.n + self.m {
+            if let Some((_, relaxed)) = ratio(j) {
+                tmax = tmax.min(relaxed);
+            }
+        }
+        if !tmax.is_finite() {
+            return None;
+        }
+        let mut best: Option<(usize, f64, f64)> = None;
+        for j in 0..self.n + self.m {
+            if let Some((t, _)) = ratio(j) {
+                let a = alpha[j].abs();
+                if t <= tmax && best.is_none_or(|b| a > b.2) {
+                    best = Some((j, t, a));
+                }
+            }
+        }
+        best.map(|(j, t, _)| (j, t))
+    }
+
+    /// The dual simplex loop from the current basis.
+    pub(super) fn run(&mut self, cutoff: f64) -> SimplexOutcome {
+        if !self.factored && !self.refactor() {
+            return SimplexOutcome::Failed;
+        }
+        self.compute_duals();
+        self.place_nonbasic();
+        self.compute_primal();
+        let (n, m) = (self.n, self.m);
+        let mut rho = vec![0.0; m];
+        let mut alpha = vec![0.0; n + m];
+        let mut col = vec![0.0; m];
+        let mut tau = vec![0.0; m];
+        loop {
+            let Some((r, low)) = self.price() else {
+                if self.artificial.iter().any(|&a| a) {
+                    return SimplexOutcome::Failed;
+                }
+                return SimplexOutcome::Optimal {
+                    x: Vec::new(),
+                    objective: self.objective(),
+                };
+            };
+            if self.iterations >= self.settings.max_iter {
+                return SimplexOutcome::Failed;
+            }
+            self.iterations += 1;
+            let p = self.head[r];
+            let s = if low { 1.0 } else { -1.0 };
+            rho.iter_mut().for_each(|v| *v = 0.0);
+            rho[r] = 1.0;
+            self.lu.btran(&mut rho);
+            self.pivot_row(&rho, &mut alpha);
+            let Some((q, t)) = self.ratio_test(&alpha, s) else {
+                if self.artificial.iter().any(|&a| a) {
+                    return SimplexOutcome::Failed;
+                }
+                return SimplexOutcome::Infeasible;
+            };
+            col.iter_mut().for_each(|v| *v = 0.0);
+            for (i, a) in self.column(q) {
+                col[i] += a;
+            }
+            self.lu.ftran(&mut col);
+            let (ac, ar) = (col[r], alpha[q]);
+            if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
+                if self.lu.updates() == 0 || !self.reinvert() {
+                    return SimplexOutcome::Failed;
+                }
+                continue;
+            }
+            // Dual update.
+            let theta = s * t;
+            for j in 0..n + m {
+                if self.pos[j] == NONE && alpha[j] != 0.0 {
+                    self.d[j] += theta * alpha[j];
+                }
+            }
+            self.d[q] = 0.0;
+            self.d[p] = theta;
+            // Dual steepest-edge weights (Forrest & Goldfarb): tau = B^{-1} rho.
+            tau.copy_from_slice(&rho);
+            self.lu.ftran(&mut tau);
+            let wr = self.weights[r];
+            for i in 0..m {
+                if i == r || col[i] == 0.0 {
+                    continue;
+                }
+                let k = col[i] / ac;
+                let w = self.weights[i] - 2.0 * k * tau[i] + k * k * wr;
+                self.weights[i] = if w.is_finite() {
+                    w.clamp(1e-4, 1e12)
+                } else {
+                    1.0
+                };
+            }
+            self.weights[r] = (wr / (ac * ac)).clamp(1e-12, 1e12);
+            // Primal update.
+            let bound = if low { self.lo[p] } else { self.hi[p] };
+            let delta = (self.x[p] - bound) / ac;
+            self.x[q] += delta;
+            for (i, &j) in self.head.iter().enumerate() {
+                self.x[j] -= delta * col[i];
+            }
+            self.x[p] = bound;
+            self.head[r] = q;
+            self.pos[q] = r;
+            self.pos[p] = NONE;
+            self.status[p] = if low {
+                ColStatus::Lower
+            } else {
+                ColStatus::Upper
+            };
+            self.status[q] = ColStatus::Basic;
+            self.artificial[q] = false;
+            self.lu.update(r, &col);
+            if self.lu.updates() >= REFACTOR && !self.reinvert() {
+                return SimplexOutcome::Failed;
+            }
+            if cutoff.is_finite() && !self.artificial.iter().any(|&a| a) {
+                let z = self.objective();
+                if z > cutoff + 1e-9 * (1.0 + cutoff.abs()) {
+                    return SimplexOutcome::Cutoff { bound: z };
+                }
+            }
+        }
+    }
+}
+
+impl DualSimplex {
+    /// Diagnostics: (max |a_i x − s_i|, max nonbasic bound violation, max dual
+    /// infeasibility of the stored reduced costs, same after recomputing them).
+    #[doc(hidden)]
+    pub fn diagnose(&mut self) -> (f64, f64, f64, f64) {
+        let (r, b) = self.residual();
+        let d1 = self.dual_infeasibility();
+        self.compute_duals();
+        (r, b, d1, self.dual_infeasibility())
+    }
+
+    fn dual_infeasibility(&self) -> f64 {
+        let mut worst: f64 = 0.0;
+        for j in 0..self.n + self.m {
+            if self.pos[j] != NONE || self.lo[j] == self.hi[j] {
+                continue;
+            }
+            let d = self.d[j];
+            let v = match self.status[j] {
+                ColStatus::Lower => -d,
+                ColStatus::Upper => d,
+                _ => d.abs(),
+            };
+            worst = worst.max(v);
+        }
+        worst
+    }
+
+    /// Debug: max |a_i x - s_i| and max bound violation of nonbasic columns.
+    pub(super) fn residual(&self) -> (f64, f64) {
+        let mut r: f64 = 0.0;
+        for i in 0..self.m {
+            let mut s = -self.x[self.n + i];
+            for &(j, a) in &self.row_idx[self.row_start[i]..self.row_start[i + 1]] {
+                s += a * self.x[j];
+            }
+            r = r.max(s.abs());
+        }
+        let mut b: f64 = 0.0;
+        for j in 0..self.n + self.m {
+            if self.x[j].is_nan() {
+                b = f64::NAN;
+                break;
+            }
+            if !self.artificial[j] {
+                b = b.max(self.lo[j] - self.x[j]).max(self.x[j] - self.hi[j]);
+            }
+        }
+        (r, b)
+    }
+}

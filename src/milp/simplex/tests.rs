@@ -1,0 +1,269 @@
+#![allow(clippy::needless_range_loop)]
+
+use super::*;
+use crate::milp::relax::{solve_relaxation, LpOutcome, LpTuning};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn unif(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn bounds(p: &MilpProblem) -> (Vec<f64>, Vec<f64>) {
+    (
+        p.vars.iter().map(|v| v.lower).collect(),
+        p.vars.iter().map(|v| v.upper).collect(),
+    )
+}
+
+#[test]
+fn textbook_lp_by_hand() {
+    // min -x - y  s.t.  x + 2y <= 4, 3x + y <= 6, x, y >= 0: optimum (8/5, 6/5), -14/5.
+    let mut p = MilpProblem::new("t");
+    let x = p.add_continuous("x", 0.0, f64::INFINITY);
+    let y = p.add_continuous("y", 0.0, f64::INFINITY);
+    p.add_le("a", vec![(x, 1.0), (y, 2.0)], 4.0);
+    p.add_le("b", vec![(x, 3.0), (y, 1.0)], 6.0);
+    p.objective = vec![(x, -1.0), (y, -1.0)];
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    let (lo, hi) = bounds(&p);
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { x: v, objective } => {
+            assert!(
+                (v[0] - 1.6).abs() < 1e-8 && (v[1] - 1.2).abs() < 1e-8,
+                "{v:?}"
+            );
+            assert!((objective + 2.8).abs() < 1e-8);
+        }
+        o => panic!("{o:?}"),
+    }
+    // Tighten x <= 1: optimum (1, 1.5), -2.5, from the warm basis.
+    let hi2 = vec![1.0, f64::INFINITY];
+    match s.solve(&lo, &hi2, f64::INFINITY) {
+        SimplexOutcome::Optimal { x: v, objective } => {
+            assert!(
+                (v[0] - 1.0).abs() < 1e-8 && (v[1] - 1.5).abs() < 1e-8,
+                "{v:?}"
+            );
+            assert!((objective + 2.5).abs() < 1e-8);
+        }
+        o => panic!("{o:?}"),
+    }
+    // Cutoff at -2.6 with x <= 1: the optimum -2.5 is above it.
+    match s.solve(&lo, &hi2, -2.6) {
+        SimplexOutcome::Cutoff { bound } => assert!(bound > -2.6),
+        SimplexOutcome::Optimal { objective, .. } => assert!((objective + 2.5).abs() < 1e-8),
+        o => panic!("{o:?}"),
+    }
+    // x >= 3 contradicts 3x + y <= 6.
+    let lo3 = vec![3.0, 0.0];
+    assert_eq!(
+        s.solve(&lo3, &hi, f64::INFINITY),
+        SimplexOutcome::Infeasible
+    );
+}
+
+/// A random LP with equality, ranged and one-sided rows over boxed and half-bounded
+/// columns. (No binaries: Clarabel's relaxation tightens big-M coefficients of binaries,
+/// which changes the LP.)
+fn random_lp(rng: &mut ChaCha8Rng) -> MilpProblem {
+    let n = 3 + (rng.next_u32() % 10) as usize;
+    let m = 2 + (rng.next_u32() % 10) as usize;
+    let mut p = MilpProblem::new("r");
+    for j in 0..n {
+        match rng.next_u32() % 4 {
+            0 => p.add_continuous(format!("b{j}"), 0.0, 1.0),
+            1 => p.add_continuous(format!("x{j}"), -5.0 * unif(rng), 5.0 * unif(rng)),
+            2 => p.add_continuous(format!("x{j}"), 0.0, f64::INFINITY),
+            _ => p.add_continuous(format!("x{j}"), -10.0, 10.0),
+        };
+    }
+    let x0: Vec<f64> = p
+        .vars
+        .iter()
+        .map(|v| {
+            let h = if v.upper.is_finite() {
+                v.upper
+            } else {
+                v.lower + 3.0
+            };
+            v.lower + (h - v.lower) * unif(rng)
+        })
+        .collect();
+    for r in 0..m {
+        let mut coeffs = Vec::new();
+        for j in 0..n {
+            if rng.next_u32().is_multiple_of(3) {
+                coeffs.push((j, (unif(rng) * 8.0 - 4.0).round() + 0.5 * unif(rng)));
+            }
+        }
+        if coeffs.is_empty() {
+            coeffs.push((r % n, 1.0));
+        }
+        let act: f64 = coeffs.iter().map(|&(j, a)| a * x0[j]).sum();
+        // Mostly feasible at x0, sometimes shifted to make the LP infeasible.
+        let shift = if rng.next_u32().is_multiple_of(8) {
+            6.0
+        } else {
+            0.0
+        };
+        match rng.next_u32() % 4 {
+            0 => p.add_eq(format!("e{r}"), coeffs, act + shift),
+            1 => p.add_row(
+                format!("g{r}"),
+                coeffs,
+                act - 2.0 * unif(rng) + shift,
+                act + 1.0,
+            ),
+            2 => p.add_ge(format!("l{r}"), coeffs, act - unif(rng) + shift),
+            _ => p.add_le(format!("u{r}"), coeffs, act + unif(rng) - shift),
+        };
+    }
+    p.objective = (0..n)
+        .map(|j| (j, (unif(rng) * 6.0 - 2.0).round()))
+        .collect();
+    p
+}
+
+/// Compare with Clarabel; returns whether the simplex concluded.
+fn agree(s: &mut DualSimplex, p: &MilpProblem, lo: &[f64], hi: &[f64], tag: &str) -> bool {
+    let ours = s.solve(lo, hi, f64::INFINITY);
+    let tuning = LpTuning {
+        tol_gap: 1e-10,
+        tol_feas: 1e-10,
+        max_iter: 400,
+        ..LpTuning::default()
+    };
+    let theirs = solve_relaxation(p, lo, hi, &tuning);
+    match (&ours, &theirs) {
+        (SimplexOutcome::Failed, _) => return false,
+        (SimplexOutcome::Optimal { x, objective }, LpOutcome::Optimal { objective: z, .. }) => {
+            if (objective - z).abs() > 1e-6 * (1.0 + z.abs()) {
+                eprintln!("{p:#?}\n{lo:?}\n{hi:?}\nours {x:?}");
+            }
+            assert!(
+                (objective - z).abs() <= 1e-6 * (1.0 + z.abs()),
+                "{tag}: simplex {objective} vs clarabel {z}"
+            );
+            assert!(
+                p.max_scaled_violation(x) <= 1e-7,
+                "{tag}: point violates rows"
+            );
+            assert!((p.objective_value(x) - objective).abs() < 1e-7);
+        }
+        (SimplexOutcome::Infeasible, LpOutcome::Infeasible) => {}
+        (SimplexOutcome::Infeasible, LpOutcome::Unbounded) => {
+            // Clarabel found an improving ray; feasibility decides.
+            let mut f = p.clone();
+            f.objective.clear();
+            let feas = solve_relaxation(&f, lo, hi, &tuning);
+            assert_eq!(feas, LpOutcome::Infeasible, "{tag}: the LP is feasible");
+        }
+        (SimplexOutcome::Optimal { .. }, LpOutcome::Unbounded) => {
+            panic!("{tag}: simplex optimal on an unbounded LP")
+        }
+        (o, t) => {
+            if let SimplexOutcome::Optimal { x, .. } = o {
+                eprintln!("violation {}", p.max_scaled_violation(x));
+                eprintln!("{p:#?}\n{lo:?}\n{hi:?}");
+            }
+            panic!("{tag}: simplex {o:?} vs clarabel {t:?}")
+        }
+    }
+    true
+}
+
+#[test]
+fn random_lps_agree_with_clarabel_cold_and_warm() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut solved, mut total) = (0, 0);
+    for case in 0..300 {
+        let p = random_lp(&mut rng);
+        let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+        let (mut lo, mut hi) = bounds(&p);
+        total += 1;
+        solved += agree(&mut s, &p, &lo, &hi, &format!("case {case} cold")) as usize;
+        // A branch-and-bound-like sequence of bound changes, warm from the last basis.
+        for step in 0..6 {
+            let j = (rng.next_u32() as usize) % p.vars.len();
+            let (l, h) = (p.vars[j].lower, p.vars[j].upper);
+            if rng.next_u32().is_multiple_of(3) {
+                lo[j] = l;
+                hi[j] = h;
+            } else if l.is_finite() && h.is_finite() {
+                let mid = l + (h - l) * unif(&mut rng);
+                if rng.next_u32().is_multiple_of(2) {
+                    hi[j] = mid.max(lo[j]);
+                } else {
+                    lo[j] = mid.min(hi[j]);
+                }
+            } else {
+                lo[j] = lo[j].max(0.5);
+                hi[j] = hi[j].max(lo[j]);
+            }
+            total += 1;
+            let tag = format!("case {case} step {step}");
+            solved += agree(&mut s, &p, &lo, &hi, &tag) as usize;
+        }
+    }
+    // Failures (artificial bounds left active) go to Clarabel; they must stay rare.
+    eprintln!("{solved} of {total} concluded");
+    assert!(
+        solved * 10 >= total * 9,
+        "only {solved} of {total} concluded"
+    );
+}
+
+#[test]
+fn degenerate_assignment_lp() {
+    // 4x4 assignment LP: min sum c_ij x_ij, rows and columns sum to 1; the LP optimum is
+    // the assignment optimum (totally unimodular), found by enumerating 24 permutations.
+    let c = [
+        [4.0, 1.0, 3.0, 2.0],
+        [2.0, 0.0, 5.0, 3.0],
+        [3.0, 2.0, 2.0, 1.0],
+        [1.0, 3.0, 4.0, 2.0],
+    ];
+    let mut p = MilpProblem::new("a");
+    for i in 0..4 {
+        for j in 0..4 {
+            p.add_continuous(format!("x{i}{j}"), 0.0, 1.0);
+            p.objective.push((4 * i + j, c[i][j]));
+        }
+    }
+    for i in 0..4 {
+        p.add_eq(
+            format!("r{i}"),
+            (0..4).map(|j| (4 * i + j, 1.0)).collect(),
+            1.0,
+        );
+        p.add_eq(
+            format!("c{i}"),
+            (0..4).map(|j| (4 * j + i, 1.0)).collect(),
+            1.0,
+        );
+    }
+    let mut best = f64::INFINITY;
+    let mut perm = [0, 1, 2, 3];
+    permutations(&mut perm, 0, &mut |pm| {
+        best = best.min((0..4).map(|i| c[i][pm[i]]).sum());
+    });
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    let (lo, hi) = bounds(&p);
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { objective, .. } => assert!((objective - best).abs() < 1e-9),
+        o => panic!("{o:?}"),
+    }
+}
+
+fn permutations(a: &mut [usize; 4], k: usize, f: &mut dyn FnMut(&[usize; 4])) {
+    if k == 4 {
+        f(a);
+        return;
+    }
+    for i in k..4 {
+        a.swap(k, i);
+        permutations(a, k + 1, f);
+        a.swap(k, i);
+    }
+}
