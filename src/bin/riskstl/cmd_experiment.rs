@@ -50,13 +50,20 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&results.summary())
         .map_err(|e| CliError::user(e.to_string()))?;
     write(&out.join("results.json"), &json)?;
+    let runs = serde_json::json!({
+        "nominal": results.nominal_runs,
+        "tightened": results.tightened_runs,
+    });
+    let runs = serde_json::to_string(&runs).map_err(|e| CliError::user(e.to_string()))?;
+    write(&out.join("runs.json"), &runs)?;
     let svg = experiment_svg(&prepared, &results).map_err(|e| CliError::user(e.to_string()))?;
     write(&out.join("figure.svg"), &svg)?;
     print!("{}", table(&results));
     println!("wall time: {wall:.2} s ({total} runs)");
     println!(
-        "wrote {} and {}",
+        "wrote {}, {} (every run with its step records) and {}",
         out.join("results.json").display(),
+        out.join("runs.json").display(),
         out.join("figure.svg").display()
     );
     Ok(())

@@ -172,7 +172,13 @@ impl<'a> Search<'a> {
             },
             unbounded: false,
             simplex: match s.lp_engine {
-                LpEngine::Simplex => DualSimplex::new(p, SimplexSettings::default()),
+                LpEngine::Simplex => DualSimplex::new(
+                    p,
+                    SimplexSettings {
+                        primal_tol: s.lp_tol,
+                        ..SimplexSettings::default()
+                    },
+                ),
                 LpEngine::Clarabel => None,
             },
             simplex_failures: 0,
@@ -241,8 +247,11 @@ impl<'a> Search<'a> {
                 .ints
                 .iter()
                 .all(|&j| (x[j] - x[j].round()).abs() <= self.s.int_tol.max(1e-6));
-            if ok_int {
-                self.offer(x);
+            if ok_int && !self.offer(x) {
+                // Infeasible as given (e.g. a shifted MPC plan after a disturbance): keep
+                // its integer assignment and re-solve the continuous part.
+                let (lo, hi) = (self.root_lo.clone(), self.root_hi.clone());
+                self.fix_and_solve(x, &lo, &hi);
             }
         }
     }
@@ -254,7 +263,50 @@ impl<'a> Search<'a> {
         self.lp_count += 1;
         let cutoff = self.cutoff();
         if let Some(sx) = self.simplex.as_mut() {
-            match sx.solve(lo, hi, cutoff) {
+            let o = sx.solve(lo, hi, cutoff);
+            if std::env::var("SIMPLEX_CHECK").is_ok() {
+                let c = solve_relaxation(self.p, lo, hi, &self.tuning);
+                let bad = match (&o, &c) {
+                    (
+                        SimplexOutcome::Optimal { objective, .. },
+                        LpOutcome::Optimal { objective: z, .. },
+                    ) => *objective > z + 1e-6 * (1.0 + z.abs()),
+                    (SimplexOutcome::Infeasible, LpOutcome::Optimal { .. }) => true,
+                    (SimplexOutcome::Cutoff { .. }, LpOutcome::Optimal { objective: z, .. }) => {
+                        *z < cutoff - 1e-6
+                    }
+                    _ => false,
+                };
+                if bad {
+                    let dg = sx.diagnose();
+                    eprintln!(
+                        "MISMATCH simplex {:?} clarabel {:?} cutoff {cutoff} iters {} diag {:?}",
+                        match &o {
+                            SimplexOutcome::Optimal { objective, .. } => format!("opt {objective}"),
+                            x => format!("{x:?}"),
+                        },
+                        match &c {
+                            LpOutcome::Optimal { objective, .. } => format!("opt {objective}"),
+                            x => format!("{x:?}"),
+                        },
+                        sx.iterations,
+                        dg
+                    );
+                }
+            }
+            if std::env::var("SX_STATS").is_ok() {
+                eprintln!(
+                    "SX {} {}",
+                    sx.iterations,
+                    match &o {
+                        SimplexOutcome::Optimal { .. } => "opt",
+                        SimplexOutcome::Cutoff { .. } => "cut",
+                        SimplexOutcome::Infeasible => "inf",
+                        SimplexOutcome::Failed => "fail",
+                    }
+                );
+            }
+            match o {
                 SimplexOutcome::Optimal { x, objective } => {
                     return LpOutcome::Optimal {
                         x,

@@ -167,54 +167,128 @@ impl DualSimplex {
         best
     }
 
-    /// The pivot row `α_j = ρ a_j` for all columns (basic ones are not used).
-    fn pivot_row(&self, rho: &[f64], alpha: &mut [f64]) {
-        alpha.iter_mut().for_each(|a| *a = 0.0);
+    /// The pivot row `α_j = ρ a_j`; `nz` lists the columns it touches (basic ones
+    /// included). Entries of the previous row (listed in `nz` on entry) are cleared first.
+    fn pivot_row(&self, rho: &[f64], alpha: &mut [f64], nz: &mut Vec<usize>, mark: &mut [bool]) {
+        for &j in nz.iter() {
+            alpha[j] = 0.0;
+            mark[j] = false;
+        }
+        nz.clear();
         for (i, &r) in rho.iter().enumerate() {
             if r == 0.0 {
                 continue;
             }
             for &(j, a) in &self.row_idx[self.row_start[i]..self.row_start[i + 1]] {
+                if !mark[j] {
+                    mark[j] = true;
+                    nz.push(j);
+                }
                 alpha[j] += r * a;
             }
-            alpha[self.n + i] = -r;
+            let j = self.n + i;
+            mark[j] = true;
+            nz.push(j);
+            alpha[j] = -r;
         }
     }
 
-    /// Harris' two-pass ratio test: the entering column and the step `t ≥ 0`.
-    fn ratio_test(&self, alpha: &[f64], s: f64) -> Option<(usize, f64)> {
+    /// The bound-flipping ("long-step") ratio test (Fourer 1994; Koberstein 2005, §3.1.3):
+    /// breakpoints are passed in increasing order while the slope of the dual objective,
+    /// initially the primal infeasibility `slope` of the leaving row, stays positive; each
+    /// boxed column passed flips to its other bound (slope − |α_j|(u_j − l_j)). Among the
+    /// columns left, Harris' tolerance picks the largest pivot. Returns the entering
+    /// column, the step and the columns to flip.
+    fn long_step_ratio_test(
+        &self,
+        (alpha, nz): (&[f64], &[usize]),
+        s: f64,
+        mut slope: f64,
+        flips: &mut Vec<usize>,
+    ) -> Option<(usize, f64)> {
         let (tol_d, tol_p) = (self.settings.dual_tol, self.settings.pivot_tol);
-        let ratio = |j: usize| -> Option<(f64, f64)> {
+        flips.clear();
+        // (ratio, relaxed ratio, column)
+        let mut cand: Vec<(f64, f64, usize)> = Vec::new();
+        for &j in nz {
+            if self.status[j] == ColStatus::Basic || self.lo[j] == self.hi[j] || alpha[j] == 0.0 {
+                continue;
+            }
             let a = s * alpha[j];
             let d = self.d[j];
-            match self.status[j] {
-                ColStatus::Basic => None,
-                _ if self.lo[j] == self.hi[j] => None,
-                ColStatus::Lower if a < -tol_p => Some((d.max(0.0) / -a, (d + tol_d) / -a)),
-                ColStatus::Upper if a > tol_p => Some(((-d).max(0.0) / a, (tol_d - d) / a)),
-                ColStatus::Zero if a.abs() > tol_p => Some((0.0, tol_d / a.abs())),
-                _ => None,
-            }
-        };
-        let mut tmax = f64::INFINITY;
-        for j in 0..self.n + self.m {
-            if let Some((_, relaxed)) = ratio(j) {
-                tmax = tmax.min(relaxed);
-            }
+            let r = match self.status[j] {
+                ColStatus::Lower if a < -tol_p => (d.max(0.0) / -a, (d + tol_d) / -a),
+                ColStatus::Upper if a > tol_p => ((-d).max(0.0) / a, (tol_d - d) / a),
+                ColStatus::Zero if a.abs() > tol_p => (0.0, tol_d / a.abs()),
+                _ => continue,
+            };
+            cand.push((r.0, r.1, j));
         }
-        if !tmax.is_finite() {
+        if cand.is_empty() {
             return None;
         }
+        cand.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        let mut k = 0;
+        while k < cand.len() {
+            let j = cand[k].2;
+            let range = self.hi[j] - self.lo[j];
+            let boxed =
+                range.is_finite() && !self.artificial[j] && self.status[j] != ColStatus::Zero;
+            let drop = alpha[j].abs() * range;
+            if !boxed || slope - drop < 0.0 {
+                break;
+            }
+            slope -= drop;
+            k += 1;
+        }
+        if k == cand.len() {
+            // Every breakpoint can be passed: the dual is unbounded along this ray.
+            return None;
+        }
+        let rest = &cand[k..];
+        let tmax = rest.iter().fold(f64::INFINITY, |a, c| a.min(c.1));
         let mut best: Option<(usize, f64, f64)> = None;
-        for j in 0..self.n + self.m {
-            if let Some((t, _)) = ratio(j) {
-                let a = alpha[j].abs();
-                if t <= tmax && best.is_none_or(|b| a > b.2) {
-                    best = Some((j, t, a));
-                }
+        for &(t, _, j) in rest {
+            if t > tmax {
+                break;
+            }
+            let a = alpha[j].abs();
+            if best.is_none_or(|b| a > b.2) {
+                best = Some((j, t, a));
             }
         }
-        best.map(|(j, t, _)| (j, t))
+        let (q, t, _) = best?;
+        flips.extend(cand[..k].iter().map(|c| c.2));
+        Some((q, t))
+    }
+
+    /// Move the columns in `flips` to their other bound and update the basic values
+    /// (`x_B −= B^{-1} Σ a_j Δx_j`).
+    fn apply_flips(&mut self, flips: &[usize], work: &mut [f64]) {
+        if flips.is_empty() {
+            return;
+        }
+        work.iter_mut().for_each(|v| *v = 0.0);
+        for &j in flips {
+            let (to, v) = match self.status[j] {
+                ColStatus::Lower => (ColStatus::Upper, self.hi[j]),
+                _ => (ColStatus::Lower, self.lo[j]),
+            };
+            let dx = v - self.x[j];
+            self.x[j] = v;
+            self.status[j] = to;
+            if j < self.n {
+                for &(i, a) in &self.col_idx[self.col_start[j]..self.col_start[j + 1]] {
+                    work[i] += a * dx;
+                }
+            } else {
+                work[j - self.n] -= dx;
+            }
+        }
+        self.lu.ftran(work);
+        for (i, &j) in self.head.iter().enumerate() {
+            self.x[j] -= work[i];
+        }
     }
 
     /// The dual simplex loop from the current basis.
@@ -230,6 +304,9 @@ impl DualSimplex {
         let mut alpha = vec![0.0; n + m];
         let mut col = vec![0.0; m];
         let mut tau = vec![0.0; m];
+        let mut flips = Vec::new();
+        let mut nz = Vec::new();
+        let mut mark = vec![false; n + m];
         loop {
             let Some((r, low)) = self.price() else {
                 if self.artificial.iter().any(|&a| a) {
@@ -249,10 +326,33 @@ impl DualSimplex {
             rho.iter_mut().for_each(|v| *v = 0.0);
             rho[r] = 1.0;
             self.lu.btran(&mut rho);
-            self.pivot_row(&rho, &mut alpha);
-            let Some((q, t)) = self.ratio_test(&alpha, s) else {
+            self.pivot_row(&rho, &mut alpha, &mut nz, &mut mark);
+            let infeas = if low {
+                self.lo[p] - self.x[p]
+            } else {
+                self.x[p] - self.hi[p]
+            };
+            let Some((q, t)) = self.long_step_ratio_test((&alpha, &nz), s, infeas, &mut flips)
+            else {
                 if self.artificial.iter().any(|&a| a) {
                     return SimplexOutcome::Failed;
+                }
+                // Confirm a dual ray on a fresh factorisation before trusting it.
+                if self.lu.updates() > 0 {
+                    if !self.reinvert() {
+                        return SimplexOutcome::Failed;
+                    }
+                    continue;
+                }
+                if std::env::var("SIMPLEX_CHECK").is_ok() {
+                    eprintln!(
+                        "INFEAS p {p} (n {}) x {} lo {} hi {} infeas {infeas} ncand {}",
+                        self.n,
+                        self.x[p],
+                        self.lo[p],
+                        self.hi[p],
+                        nz.len()
+                    );
                 }
                 return SimplexOutcome::Infeasible;
             };
@@ -268,9 +368,10 @@ impl DualSimplex {
                 }
                 continue;
             }
+            self.apply_flips(&flips, &mut tau);
             // Dual update.
             let theta = s * t;
-            for j in 0..n + m {
+            for &j in &nz {
                 if self.pos[j] == NONE && alpha[j] != 0.0 {
                     self.d[j] += theta * alpha[j];
                 }
@@ -313,7 +414,7 @@ impl DualSimplex {
             self.status[q] = ColStatus::Basic;
             self.artificial[q] = false;
             self.lu.update(r, &col);
-            if self.lu.updates() >= REFACTOR && !self.reinvert() {
+            if self.lu.updates() >= refactor_every() && !self.reinvert() {
                 return SimplexOutcome::Failed;
             }
             if cutoff.is_finite() && !self.artificial.iter().any(|&a| a) {
@@ -376,4 +477,11 @@ impl DualSimplex {
         }
         (r, b)
     }
+}
+
+fn refactor_every() -> usize {
+    std::env::var("SX_REFACTOR")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(REFACTOR)
 }

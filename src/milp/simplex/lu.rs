@@ -57,6 +57,8 @@ impl BasisLu {
     /// [`Singular`] with the dependent positions and the uncovered rows; the caller
     /// replaces those columns by the logicals of the rows and factorises again.
     pub(super) fn factor(&mut self, cols: &[Vec<(usize, f64)>]) -> Result<(), Singular> {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
         let m = cols.len();
         self.m = m;
         self.etas.clear();
@@ -67,65 +69,84 @@ impl BasisLu {
         self.l.clear();
         self.u.clear();
         self.diag.clear();
-        let mut pivoted = vec![false; m];
+        // Step at which each row was pivoted (usize::MAX: not yet).
+        let mut step_of = vec![usize::MAX; m];
         self.work.clear();
         self.work.resize(m, 0.0);
         let mut w = std::mem::take(&mut self.work);
-        let mut touched: Vec<usize> = Vec::new();
+        let mut nz: Vec<usize> = Vec::new();
+        let mut mark = vec![false; m];
+        let mut heap: BinaryHeap<Reverse<usize>> = BinaryHeap::new();
         let mut bad = Vec::new();
         for &c in &order {
             for &(r, v) in &cols[c] {
+                if !mark[r] {
+                    mark[r] = true;
+                    nz.push(r);
+                    if step_of[r] != usize::MAX {
+                        heap.push(Reverse(step_of[r]));
+                    }
+                }
                 w[r] += v;
             }
+            // Eliminate with the earlier pivots in step order; fill-in can only reach
+            // rows pivoted later, which join the heap.
             let mut ucol = Vec::new();
-            for (j, &pr) in self.p.iter().enumerate() {
-                let x = w[pr];
+            while let Some(Reverse(j)) = heap.pop() {
+                let x = w[self.p[j]];
                 if x == 0.0 {
                     continue;
                 }
                 ucol.push((j, x));
                 for &(i, lv) in &self.l[j] {
+                    if !mark[i] {
+                        mark[i] = true;
+                        nz.push(i);
+                        if step_of[i] != usize::MAX {
+                            heap.push(Reverse(step_of[i]));
+                        }
+                    }
                     w[i] -= lv * x;
                 }
             }
             // Pivot: the largest unpivoted entry.
-            touched.clear();
             let mut best = (usize::MAX, 0.0f64);
-            for (i, &x) in w.iter().enumerate() {
-                if x != 0.0 && !pivoted[i] {
-                    touched.push(i);
-                    if x.abs() > best.1 {
-                        best = (i, x.abs());
-                    }
+            for &i in &nz {
+                let x = w[i];
+                if step_of[i] == usize::MAX && x.abs() > best.1 {
+                    best = (i, x.abs());
                 }
             }
             let scale = cols[c].iter().fold(0.0f64, |a, &(_, v)| a.max(v.abs()));
             if best.0 == usize::MAX || best.1 <= 1e-11 * scale.max(1.0) {
                 bad.push(c);
-                w.iter_mut().for_each(|x| *x = 0.0);
-                continue;
-            }
-            let (pr, piv) = (best.0, w[best.0]);
-            let mut lcol = Vec::with_capacity(touched.len().saturating_sub(1));
-            for &i in &touched {
-                if i != pr && w[i].abs() > DROP {
-                    lcol.push((i, w[i] / piv));
+            } else {
+                let (pr, piv) = (best.0, w[best.0]);
+                let mut lcol = Vec::new();
+                for &i in &nz {
+                    if i != pr && step_of[i] == usize::MAX && w[i].abs() > DROP {
+                        lcol.push((i, w[i] / piv));
+                    }
                 }
+                step_of[pr] = self.p.len();
+                self.q.push(c);
+                self.p.push(pr);
+                self.l.push(lcol);
+                ucol.retain(|&(_, x)| x.abs() > DROP);
+                self.u.push(ucol);
+                self.diag.push(piv);
             }
-            pivoted[pr] = true;
-            self.q.push(c);
-            self.p.push(pr);
-            self.l.push(lcol);
-            ucol.retain(|&(_, x)| x.abs() > DROP);
-            self.u.push(ucol);
-            self.diag.push(piv);
-            w.iter_mut().for_each(|x| *x = 0.0);
+            for &i in &nz {
+                w[i] = 0.0;
+                mark[i] = false;
+            }
+            nz.clear();
         }
         self.work = w;
         if bad.is_empty() {
             Ok(())
         } else {
-            let rows = (0..m).filter(|&i| !pivoted[i]).collect();
+            let rows = (0..m).filter(|&i| step_of[i] == usize::MAX).collect();
             Err(Singular {
                 positions: bad,
                 rows,
@@ -155,12 +176,13 @@ impl BasisLu {
         }
         // Back substitution U v = y, v_k is the component of position q_k.
         for k in (0..m).rev() {
+            if y[k] == 0.0 {
+                continue;
+            }
             let v = y[k] / self.diag[k];
             y[k] = v;
-            if v != 0.0 {
-                for &(j, uv) in &self.u[k] {
-                    y[j] -= uv * v;
-                }
+            for &(j, uv) in &self.u[k] {
+                y[j] -= uv * v;
             }
         }
         for k in 0..m {
