@@ -178,6 +178,12 @@ pub struct MilpSolution {
     /// Relaxations (LP/QP solves) made, heuristics included.
     #[serde(default)]
     pub lp_count: usize,
+    /// Dual simplex pivots over all relaxations (0 with [`LpEngine::Clarabel`]).
+    #[serde(default)]
+    pub simplex_iterations: usize,
+    /// Relaxations the dual simplex could not conclude, solved by Clarabel instead.
+    #[serde(default)]
+    pub clarabel_fallbacks: usize,
 }
 
 /// A MILP solver backend.

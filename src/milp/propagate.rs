@@ -69,10 +69,19 @@ pub fn propagate_with_step(
     max_passes: usize,
     min_step: f64,
 ) -> bool {
+    let mut touched = Vec::new();
     for _ in 0..max_passes {
         let mut changed = false;
         for r in &problem.rows {
-            match propagate_row(problem, &r.coeffs, (r.lower, r.upper), lo, hi, min_step) {
+            touched.clear();
+            match propagate_row(
+                problem,
+                &r.coeffs,
+                (r.lower, r.upper),
+                (lo, hi),
+                min_step,
+                &mut touched,
+            ) {
                 None => return false,
                 Some(c) => changed |= c,
             }
@@ -89,9 +98,9 @@ fn propagate_row(
     problem: &MilpProblem,
     coeffs: &[(usize, f64)],
     (lower, upper): (f64, f64),
-    lo: &mut [f64],
-    hi: &mut [f64],
+    (lo, hi): (&mut [f64], &mut [f64]),
     min_step: f64,
+    touched: &mut Vec<usize>,
 ) -> Option<bool> {
     let act = activity(coeffs, lo, hi);
     let has_u = !is_inf(upper);
@@ -145,6 +154,9 @@ fn propagate_row(
             (lo, hi),
             min_step,
         ) {
+            if c {
+                touched.push(j);
+            }
             changed |= c;
         } else {
             return None;
@@ -208,4 +220,93 @@ fn commit(
         }
     }
     Some(changed)
+}
+
+/// The rows of each column (for worklist propagation).
+#[derive(Clone, Debug)]
+pub struct ColumnRows {
+    start: Vec<usize>,
+    rows: Vec<usize>,
+}
+
+impl ColumnRows {
+    /// Index the rows of `problem` by column.
+    pub fn new(problem: &MilpProblem) -> Self {
+        let n = problem.vars.len();
+        let mut lists: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (r, row) in problem.rows.iter().enumerate() {
+            for &(j, a) in &row.coeffs {
+                if a != 0.0 && j < n && lists[j].last() != Some(&r) {
+                    lists[j].push(r);
+                }
+            }
+        }
+        let mut start = vec![0];
+        let mut rows = Vec::new();
+        for l in lists {
+            rows.extend(l);
+            start.push(rows.len());
+        }
+        ColumnRows { start, rows }
+    }
+
+    fn of(&self, j: usize) -> &[usize] {
+        &self.rows[self.start[j]..self.start[j + 1]]
+    }
+}
+
+/// Propagation from a box that is already propagated except for the bounds of the
+/// columns in `changed`: only rows reachable from changed bounds are visited (a FIFO
+/// worklist), at most `max_visits` row visits. The result is the same kind of fixpoint
+/// as [`propagate`] reaches from scratch (each visit applies the same row rule).
+/// Returns `false` when the box is proven infeasible.
+pub fn propagate_from(
+    problem: &MilpProblem,
+    cr: &ColumnRows,
+    (lo, hi): (&mut [f64], &mut [f64]),
+    changed: &[usize],
+    max_visits: usize,
+) -> bool {
+    let m = problem.rows.len();
+    let mut queued = vec![false; m];
+    let mut queue = std::collections::VecDeque::new();
+    for &j in changed {
+        for &r in cr.of(j) {
+            if !queued[r] {
+                queued[r] = true;
+                queue.push_back(r);
+            }
+        }
+    }
+    let mut touched = Vec::new();
+    let mut visits = 0;
+    while let Some(r) = queue.pop_front() {
+        queued[r] = false;
+        visits += 1;
+        if visits > max_visits {
+            break;
+        }
+        let row = &problem.rows[r];
+        touched.clear();
+        let ok = propagate_row(
+            problem,
+            &row.coeffs,
+            (row.lower, row.upper),
+            (lo, hi),
+            MIN_STEP,
+            &mut touched,
+        );
+        if ok.is_none() {
+            return false;
+        }
+        for &j in &touched {
+            for &r2 in cr.of(j) {
+                if r2 != r && !queued[r2] {
+                    queued[r2] = true;
+                    queue.push_back(r2);
+                }
+            }
+        }
+    }
+    true
 }

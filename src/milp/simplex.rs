@@ -59,6 +59,14 @@ pub struct Basis {
     pub status: Vec<ColStatus>,
 }
 
+/// A basis with its dual steepest-edge weights, to restart a later solve from (e.g. a
+/// branch-and-bound child from its parent's optimal basis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmStart {
+    basis: Basis,
+    weights: Vec<f64>,
+}
+
 /// Tolerances and limits of a dual simplex solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimplexSettings {
@@ -220,6 +228,25 @@ impl DualSimplex {
         Basis {
             head: self.head.clone(),
             status: self.status.clone(),
+        }
+    }
+
+    /// The current basis and pricing weights.
+    pub fn warm_start(&self) -> WarmStart {
+        WarmStart {
+            basis: self.basis(),
+            weights: self.weights.clone(),
+        }
+    }
+
+    /// Start the next solve from `w` (no-op when it is the current basis).
+    pub fn restore(&mut self, w: &WarmStart) {
+        if w.basis.head == self.head && w.basis.status == self.status {
+            return;
+        }
+        self.set_basis(&w.basis);
+        if !self.factored && w.weights.len() == self.m {
+            self.weights.copy_from_slice(&w.weights);
         }
     }
 

@@ -21,6 +21,8 @@ struct SolveReport {
     nodes: usize,
     time_ms: f64,
     lp_count: usize,
+    simplex_iterations: usize,
+    clarabel_fallbacks: usize,
 }
 
 /// `milp <subcommand> ...`
@@ -70,6 +72,8 @@ fn solve(argv: &[String]) -> Result<(), CliError> {
         nodes: sol.nodes,
         time_ms: sol.time_ms,
         lp_count: sol.lp_count,
+        simplex_iterations: sol.simplex_iterations,
+        clarabel_fallbacks: sol.clarabel_fallbacks,
     })
 }
 

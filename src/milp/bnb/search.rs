@@ -3,14 +3,15 @@
 use super::super::clock::Clock;
 use super::super::model::{MilpProblem, VarKind};
 use super::super::presolve::{presolve, Presolved};
-use super::super::propagate::propagate;
+use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
-use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings};
+use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::pseudocost::PseudoCosts;
 use super::strong::ChildEval;
 use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::sync::Arc;
 
 /// How the node was reached from its parent (for pseudo-cost updates).
 #[derive(Clone, Copy, Debug)]
@@ -32,7 +33,16 @@ pub(super) struct Node {
     branch: Option<Branch>,
     /// Relaxation already solved by strong branching: (x, bound).
     pub(super) cached: Option<(Vec<f64>, f64)>,
+    /// Simplex basis to start the node's relaxation from (its parent's), or for a cached
+    /// node the basis of its solved relaxation.
+    pub(super) warm: Option<Arc<WarmStart>>,
+    /// Propagated (unpadded) box of all variables to start the node's propagation from
+    /// (its parent's), or for a cached node its own.
+    pub(super) pbox: Option<NodeBox>,
 }
+
+/// A shared box `(lower, upper)` over all variables.
+pub(super) type NodeBox = Arc<(Vec<f64>, Vec<f64>)>;
 
 impl PartialEq for Node {
     fn eq(&self, other: &Self) -> bool {
@@ -72,6 +82,8 @@ pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]
                     nodes: 0,
                     time_ms: clock.millis(),
                     lp_count: 0,
+                    simplex_iterations: 0,
+                    clarabel_fallbacks: 0,
                 }
             }
         }
@@ -96,6 +108,8 @@ pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]
         search2.clock = search.clock;
         search2.lp_count = search.lp_count;
         search2.nodes = search.nodes;
+        search2.simplex_iterations = search.simplex_iterations;
+        search2.simplex_failures = search.simplex_failures;
         let f = search2.run();
         sol = MilpSolution {
             status: match f.status {
@@ -108,6 +122,8 @@ pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]
             nodes: f.nodes,
             time_ms: search.clock.millis(),
             lp_count: f.lp_count,
+            simplex_iterations: f.simplex_iterations,
+            clarabel_fallbacks: f.clarabel_fallbacks,
         };
         if sol.status == SolveStatus::Infeasible {
             sol.best_bound = f64::INFINITY;
@@ -140,6 +156,15 @@ pub(super) struct Search<'a> {
     simplex: Option<DualSimplex>,
     /// Relaxations the simplex handed to Clarabel.
     pub(super) simplex_failures: usize,
+    /// Simplex pivots so far.
+    pub(super) simplex_iterations: usize,
+    /// Basis of the relaxation of the node being processed (for its children).
+    pub(super) current_warm: Option<Arc<WarmStart>>,
+    /// Propagated box of the node being processed (for its children).
+    pub(super) current_box: Option<NodeBox>,
+    /// Box of the last [`Search::propagate_node`] call.
+    pub(super) last_box: Option<NodeBox>,
+    colrows: ColumnRows,
     /// Per integer position: (down-locks, up-locks), the rows that moving the variable
     /// down (up) can violate.
     pub(super) locks: Vec<(u32, u32)>,
@@ -182,7 +207,12 @@ impl<'a> Search<'a> {
                 LpEngine::Clarabel => None,
             },
             simplex_failures: 0,
+            simplex_iterations: 0,
             locks: Vec::new(),
+            current_warm: None,
+            current_box: None,
+            last_box: None,
+            colrows: ColumnRows::new(p),
         }
         .with_locks()
     }
@@ -264,48 +294,7 @@ impl<'a> Search<'a> {
         let cutoff = self.cutoff();
         if let Some(sx) = self.simplex.as_mut() {
             let o = sx.solve(lo, hi, cutoff);
-            if std::env::var("SIMPLEX_CHECK").is_ok() {
-                let c = solve_relaxation(self.p, lo, hi, &self.tuning);
-                let bad = match (&o, &c) {
-                    (
-                        SimplexOutcome::Optimal { objective, .. },
-                        LpOutcome::Optimal { objective: z, .. },
-                    ) => *objective > z + 1e-6 * (1.0 + z.abs()),
-                    (SimplexOutcome::Infeasible, LpOutcome::Optimal { .. }) => true,
-                    (SimplexOutcome::Cutoff { .. }, LpOutcome::Optimal { objective: z, .. }) => {
-                        *z < cutoff - 1e-6
-                    }
-                    _ => false,
-                };
-                if bad {
-                    let dg = sx.diagnose();
-                    eprintln!(
-                        "MISMATCH simplex {:?} clarabel {:?} cutoff {cutoff} iters {} diag {:?}",
-                        match &o {
-                            SimplexOutcome::Optimal { objective, .. } => format!("opt {objective}"),
-                            x => format!("{x:?}"),
-                        },
-                        match &c {
-                            LpOutcome::Optimal { objective, .. } => format!("opt {objective}"),
-                            x => format!("{x:?}"),
-                        },
-                        sx.iterations,
-                        dg
-                    );
-                }
-            }
-            if std::env::var("SX_STATS").is_ok() {
-                eprintln!(
-                    "SX {} {}",
-                    sx.iterations,
-                    match &o {
-                        SimplexOutcome::Optimal { .. } => "opt",
-                        SimplexOutcome::Cutoff { .. } => "cut",
-                        SimplexOutcome::Infeasible => "inf",
-                        SimplexOutcome::Failed => "fail",
-                    }
-                );
-            }
+            self.simplex_iterations += sx.iterations;
             match o {
                 SimplexOutcome::Optimal { x, objective } => {
                     return LpOutcome::Optimal {
@@ -330,6 +319,18 @@ impl<'a> Search<'a> {
         }
         self.lp_count += 1;
         solve_relaxation(self.p, lo, hi, &self.tuning.fallback())
+    }
+
+    /// The simplex's current basis, shared.
+    pub(super) fn snapshot(&self) -> Option<Arc<WarmStart>> {
+        self.simplex.as_ref().map(|sx| Arc::new(sx.warm_start()))
+    }
+
+    /// Restart the simplex from `w` (if any).
+    pub(super) fn restore(&mut self, w: &Option<Arc<WarmStart>>) {
+        if let (Some(sx), Some(w)) = (self.simplex.as_mut(), w) {
+            sx.restore(w);
+        }
     }
 
     /// Full variable bounds of a node (continuous from the root).
@@ -369,6 +370,8 @@ impl<'a> Search<'a> {
             hi,
             branch,
             cached: None,
+            warm: None,
+            pbox: None,
         }
     }
 
@@ -472,6 +475,8 @@ impl<'a> Search<'a> {
             nodes: self.nodes,
             time_ms: self.clock.millis(),
             lp_count: self.lp_count,
+            simplex_iterations: self.simplex_iterations,
+            clarabel_fallbacks: self.simplex_failures,
         }
     }
 
@@ -480,12 +485,19 @@ impl<'a> Search<'a> {
     fn process(&mut self, mut node: Node) -> Vec<(Node, bool)> {
         if let Some((x, bound)) = node.cached.take() {
             let (lo, hi) = self.full_bounds(&node);
+            self.current_warm = node.warm.take();
+            self.current_box = node.pbox.take();
             return self.after_lp(node, x, bound, &lo, &hi);
         }
         let Some((lo, hi)) = self.propagate_node(&mut node) else {
             return Vec::new();
         };
-        let (x, bound) = match self.lp(&lo, &hi) {
+        self.current_box = self.last_box.take();
+        let warm = node.warm.take();
+        self.restore(&warm);
+        let out = self.lp(&lo, &hi);
+        self.current_warm = self.snapshot();
+        let (x, bound) = match out {
             LpOutcome::Infeasible => return Vec::new(),
             LpOutcome::Optimal { x, bound, .. } => (x, bound.max(node.bound)),
             LpOutcome::Unbounded if node.depth == 0 => {
@@ -502,14 +514,36 @@ impl<'a> Search<'a> {
 
     /// Propagate the node's bounds (integer bounds stored in the node); returns the full
     /// box for the relaxation (continuous bounds padded outwards), `None` if infeasible.
-    pub(super) fn propagate_node(&self, node: &mut Node) -> Option<(Vec<f64>, Vec<f64>)> {
-        let (mut lo, mut hi) = self.full_bounds(node);
+    pub(super) fn propagate_node(&mut self, node: &mut Node) -> Option<(Vec<f64>, Vec<f64>)> {
+        self.last_box = None;
         if self.s.propagation_passes == 0 {
-            return Some((lo, hi));
+            return Some(self.full_bounds(node));
         }
-        if !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes) {
-            return None;
+        let (mut lo, mut hi);
+        if let Some(b) = node.pbox.take() {
+            (lo, hi) = (b.0.clone(), b.1.clone());
+            let mut changed = Vec::new();
+            for (k, &j) in self.ints.iter().enumerate() {
+                if node.lo[k] > lo[j] || node.hi[k] < hi[j] {
+                    lo[j] = lo[j].max(node.lo[k]);
+                    hi[j] = hi[j].min(node.hi[k]);
+                    changed.push(j);
+                }
+            }
+            if lo.iter().zip(&hi).any(|(l, h)| l > h) {
+                return None;
+            }
+            let visits = self.s.propagation_passes * self.p.rows.len();
+            if !propagate_from(self.p, &self.colrows, (&mut lo, &mut hi), &changed, visits) {
+                return None;
+            }
+        } else {
+            (lo, hi) = self.full_bounds(node);
+            if !propagate(self.p, &mut lo, &mut hi, self.s.propagation_passes) {
+                return None;
+            }
         }
+        self.last_box = Some(Arc::new((lo.clone(), hi.clone())));
         for (k, &j) in self.ints.iter().enumerate() {
             node.lo[k] = lo[j];
             node.hi[k] = hi[j];
@@ -594,9 +628,18 @@ impl<'a> Search<'a> {
             }
             let child = match eval {
                 ChildEval::Pruned => continue,
-                ChildEval::Solved { lo, hi, x, bound } => {
+                ChildEval::Solved {
+                    lo,
+                    hi,
+                    x,
+                    bound,
+                    warm,
+                    pbox,
+                } => {
                     let mut c = self.make_node(node.depth + 1, bound, lo, hi, None);
                     c.cached = Some((x, bound));
+                    c.warm = warm;
+                    c.pbox = pbox;
                     c
                 }
                 ChildEval::Unknown => {
@@ -606,7 +649,10 @@ impl<'a> Search<'a> {
                         dist: if up { 1.0 - f } else { f },
                         parent_bound: node.bound,
                     };
-                    self.make_node(node.depth + 1, node.bound, lo, hi, Some(b))
+                    let mut c = self.make_node(node.depth + 1, node.bound, lo, hi, Some(b));
+                    c.warm = self.current_warm.clone();
+                    c.pbox = self.current_box.clone();
+                    c
                 }
             };
             out.push(child);

@@ -9,7 +9,9 @@
 //! child), and the solved children keep their relaxation so it is not solved again.
 
 use super::super::relax::LpOutcome;
-use super::search::{Node, Search};
+use super::super::simplex::WarmStart;
+use super::search::{Node, NodeBox, Search};
+use std::sync::Arc;
 
 /// What is known about a child before it is processed.
 #[derive(Clone, Debug)]
@@ -24,6 +26,8 @@ pub(super) enum ChildEval {
         hi: Vec<f64>,
         x: Vec<f64>,
         bound: f64,
+        warm: Option<Arc<WarmStart>>,
+        pbox: Option<NodeBox>,
     },
 }
 
@@ -108,6 +112,7 @@ impl Search<'_> {
         let f = v - v.floor();
         let mut child = node.clone();
         child.cached = None;
+        child.pbox = self.current_box.clone();
         if up {
             child.lo[k] = v.floor() + 1.0;
         } else {
@@ -119,8 +124,13 @@ impl Search<'_> {
         let Some((lo, hi)) = self.propagate_node(&mut child) else {
             return ChildEval::Pruned;
         };
+        let pbox = self.last_box.take();
         let dist = if up { 1.0 - f } else { f };
-        match self.lp(&lo, &hi) {
+        let parent = self.current_warm.clone();
+        self.restore(&parent);
+        let out = self.lp(&lo, &hi);
+        let warm = self.snapshot();
+        match out {
             LpOutcome::Infeasible => ChildEval::Pruned,
             LpOutcome::Optimal { x, bound, .. } => {
                 let bound = bound.max(node.bound);
@@ -134,6 +144,8 @@ impl Search<'_> {
                     hi: child.hi,
                     x,
                     bound,
+                    warm,
+                    pbox,
                 }
             }
             _ => ChildEval::Unknown,

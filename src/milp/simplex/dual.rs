@@ -344,16 +344,6 @@ impl DualSimplex {
                     }
                     continue;
                 }
-                if std::env::var("SIMPLEX_CHECK").is_ok() {
-                    eprintln!(
-                        "INFEAS p {p} (n {}) x {} lo {} hi {} infeas {infeas} ncand {}",
-                        self.n,
-                        self.x[p],
-                        self.lo[p],
-                        self.hi[p],
-                        nz.len()
-                    );
-                }
                 return SimplexOutcome::Infeasible;
             };
             col.iter_mut().for_each(|v| *v = 0.0);
@@ -414,7 +404,7 @@ impl DualSimplex {
             self.status[q] = ColStatus::Basic;
             self.artificial[q] = false;
             self.lu.update(r, &col);
-            if self.lu.updates() >= refactor_every() && !self.reinvert() {
+            if self.lu.updates() >= REFACTOR && !self.reinvert() {
                 return SimplexOutcome::Failed;
             }
             if cutoff.is_finite() && !self.artificial.iter().any(|&a| a) {
@@ -477,11 +467,4 @@ impl DualSimplex {
         }
         (r, b)
     }
-}
-
-fn refactor_every() -> usize {
-    std::env::var("SX_REFACTOR")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(REFACTOR)
 }
