@@ -10,7 +10,9 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
-use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver, SolveStatus, VarKind};
+use riskstl::milp::{
+    BnbSettings, BranchAndBound, LpEngine, MilpProblem, MilpSolver, SolveStatus, VarKind,
+};
 
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
@@ -232,7 +234,16 @@ fn tight_settings() -> BnbSettings {
 
 #[test]
 fn random_milps_match_brute_force() {
-    let solver = BranchAndBound::new(tight_settings());
+    for engine in [LpEngine::Simplex, LpEngine::Clarabel] {
+        match_brute_force(engine);
+    }
+}
+
+fn match_brute_force(lp_engine: LpEngine) {
+    let solver = BranchAndBound::new(BnbSettings {
+        lp_engine,
+        ..tight_settings()
+    });
     let (mut feasible, mut infeasible) = (0, 0);
     for seed in 0..240u64 {
         let p = random_problem(seed);

@@ -1,23 +1,32 @@
-//! Branch and bound over Clarabel relaxations.
+//! Branch and bound over LP relaxations: our dual simplex, warm-started, with Clarabel
+//! for quadratic objectives and as the fallback.
 //!
 //! Solves `min c^T x + 1/2 x^T P x` over the rows and bounds of a [`MilpProblem`] with
 //! `x_j` integral for binary/integer variables. Each node is a box of integer bounds; its
-//! relaxation (integrality dropped, see [`super::relax`]) gives a lower bound, which prunes
-//! the node when it is no better than the incumbent (within `abs_gap`/`rel_gap`).
+//! relaxation (integrality dropped) gives a lower bound, which prunes the node when it is
+//! no better than the incumbent (within `abs_gap`/`rel_gap`).
 //!
 //! Pipeline of one solve:
 //! 1. normalise (merge duplicate coefficients) and presolve at the root
 //!    ([`super::presolve`]: implied bounds, big-M coefficient tightening);
 //! 2. best-bound search with depth-first plunging: after a node is branched, one child
 //!    is processed at once, the other goes to a priority queue ordered by bound;
-//! 3. at each node: row-activity propagation ([`super::propagate`]) onto all bounds, then
-//!    the relaxation over the propagated box with node-local big-M tightening;
+//! 3. at each node: row-activity propagation ([`super::propagate`]) from the parent's
+//!    propagated box (a worklist over the rows of the changed bounds), then the
+//!    relaxation over the propagated box. With [`LpEngine::Simplex`] (the default for
+//!    linear objectives) it is re-optimised by the bounded dual simplex
+//!    ([`super::simplex`]) from the parent's optimal basis, stopping early once its bound
+//!    reaches the cutoff; a relaxation the simplex cannot conclude goes to Clarabel
+//!    ([`super::relax`], which also tightens big-M coefficients over the node box), as
+//!    do all relaxations of quadratic objectives and of [`LpEngine::Clarabel`];
 //! 4. branching by pseudo-costs (gain per unit of rounding, product score), with strong
 //!    branching on candidates whose pseudo-costs are not yet reliable (their child
 //!    relaxations are kept, and a child that is infeasible is dropped at once);
-//! 5. primal heuristics: simple rounding at every node, fix-and-solve and a batch-fixing
+//! 5. primal heuristics: simple and lock-based rounding at every node, fix-and-solve and a batch-fixing
 //!    dive at the root and every `heuristic_frequency` nodes, and a caller-supplied start,
-//!    which is the first incumbent when it is feasible (scaled violation <= `feas_tol`).
+//!    which is the first incumbent when it is feasible (scaled violation <= `feas_tol`);
+//!    an infeasible start keeps its integer values and its continuous part is re-solved
+//!    (an MPC plan shifted by one step after a disturbance).
 //!
 //! An unbounded root relaxation is resolved by a feasibility search (zero objective):
 //! feasible means [`SolveStatus::Unbounded`], otherwise [`SolveStatus::Infeasible`]. A

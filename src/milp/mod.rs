@@ -1,5 +1,5 @@
 //! Mixed-integer linear programs: a solver-neutral model, the STL encoding, our branch
-//! and bound over Clarabel relaxations, and MPS import/export.
+//! and bound (own dual simplex, Clarabel for QPs and as fallback), and MPS import/export.
 
 pub mod bnb;
 pub mod clock;

@@ -74,7 +74,7 @@ fn solver() -> BnbSettings {
     // node_limit bounds the work deterministically (the time limit is only a safety net:
     // results must not depend on timing); a 1% gap is plenty for a receding horizon
     BnbSettings {
-        node_limit: 30,
+        node_limit: 300,
         time_limit: 30.0,
         abs_gap: 1e-6,
         rel_gap: 1e-2,
@@ -105,7 +105,7 @@ fn paper() -> Scenario {
             margins (Lemma 1) saturated after 1 s; cost = sum of |u|_1 over the plan + the \
             1-norm distance of agent 1's final position to (2,0), both weight 1; plans end at \
             len(phi) = 3 s (15 control steps, 15 solves per run); branch and bound limited to \
-            30 nodes and a 1% gap per solve (deterministic); 100 runs per type, seed 1."
+            300 nodes and a 1% gap per solve (deterministic); 100 runs per type, seed 1."
             .into(),
         model_step: 0.1,
         control_period: 0.2,

@@ -235,7 +235,9 @@ impl DualSimplex {
             let boxed =
                 range.is_finite() && !self.artificial[j] && self.status[j] != ColStatus::Zero;
             let drop = alpha[j].abs() * range;
-            if !boxed || slope - drop < 0.0 {
+            // Stop where the slope would no longer be positive: passing the last
+            // breakpoint with a zero slope would wrongly prove infeasibility.
+            if !boxed || slope - drop <= self.settings.primal_tol * (1.0 + slope.abs()) {
                 break;
             }
             slope -= drop;
@@ -332,8 +334,8 @@ impl DualSimplex {
             } else {
                 self.x[p] - self.hi[p]
             };
-            let Some((q, t)) = self.long_step_ratio_test((&alpha, &nz), s, infeas, &mut flips)
-            else {
+            let res = self.long_step_ratio_test((&alpha, &nz), s, infeas, &mut flips);
+            let Some((q, t)) = res else {
                 if self.artificial.iter().any(|&a| a) {
                     return SimplexOutcome::Failed;
                 }

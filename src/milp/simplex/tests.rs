@@ -267,3 +267,58 @@ fn permutations(a: &mut [usize; 4], k: usize, f: &mut dyn FnMut(&[usize; 4])) {
         a.swap(k, i);
     }
 }
+
+#[test]
+fn regression_feasible_lp_not_declared_infeasible() {
+    // A random MILP's root relaxation (seed 1003 of tests/milp_bruteforce.rs) that an
+    // early bound-flipping ratio test declared infeasible; HiGHS: optimum -55.36538250768662.
+    let mut p = MilpProblem::new("rand1003");
+    for (name, l, h) in [
+        ("b0", 0.0, 1.0),
+        ("b1", 0.0, 1.0),
+        ("b2", 0.0, 1.0),
+        ("c0", -8.0, 9.0),
+        ("c1", -4.0, 10.0),
+        ("c2", -2.0, 10.0),
+    ] {
+        p.add_continuous(name, l, h);
+    }
+    let inf = f64::INFINITY;
+    p.add_row("r0", vec![(2, 2.0), (3, 6.0)], -42.54954511500773, inf);
+    p.add_row(
+        "r1",
+        vec![(1, -2.0), (3, 6.0), (4, 6.0), (5, 1.0)],
+        -inf,
+        -24.24365614336037,
+    );
+    p.add_row(
+        "r2",
+        vec![(0, -5.0), (1, -4.0), (4, 1.0), (5, -6.0)],
+        -inf,
+        -21.438067394572247,
+    );
+    p.add_row(
+        "r3",
+        vec![(0, -5.0), (1, 5.0), (2, 6.0), (3, -5.0), (5, -4.0)],
+        24.523616243867068,
+        32.52361624386707,
+    );
+    p.add_row("r4", vec![(1, 4.0)], 4.0, inf);
+    p.objective = vec![
+        (0, -6.731935140653416),
+        (1, 8.189917770158065),
+        (2, -8.761685010023385),
+        (3, 0.20378000835166654),
+        (4, 9.446740858134625),
+        (5, -2.5292538292451905),
+    ];
+    p.objective_offset = 3.0;
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    let (lo, hi) = bounds(&p);
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { objective, .. } => {
+            assert!((objective + 55.36538250768662).abs() < 1e-7, "{objective}")
+        }
+        o => panic!("{o:?}"),
+    }
+}
