@@ -7,13 +7,16 @@
 //! Run: `cargo bench --bench milp` (release). Short: each problem is solved 3 times.
 //! `MILP_BENCH_ONLY=name` keeps the problems whose name contains `name` (and skips
 //! the extras; `MILP_BENCH_ABLATION=1` then runs the settings ablation on the first). `MILP_BENCH_SCALING=1` adds nodes/time versus horizon; `MILP_BENCH_ABLATION_2X16=1`
-//! the settings ablation on the two-agent problem.
+//! the settings ablation on the two-agent problem. `MILP_BENCH_ENGINE=clarabel` solves
+//! every relaxation with Clarabel instead of the dual simplex (the comparison of the two
+//! relaxation engines). `scripts/bench-paper-steps.sh` compares with HiGHS and Gurobi on
+//! the scenario preset's MPC steps.
 
 use riskstl::milp::clock::Clock;
 use riskstl::milp::encode::{paper_first_step, DisjunctionEncoding};
 use riskstl::milp::mps::write_mps;
 use riskstl::milp::synthetic::avoid_reach;
-use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver};
+use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpProblem, MilpSolver};
 use std::fmt::Write as _;
 
 fn main() {
@@ -35,8 +38,14 @@ fn main() {
             }
         }
     }
+    let lp_engine = match std::env::var("MILP_BENCH_ENGINE").as_deref() {
+        Ok("clarabel") => LpEngine::Clarabel,
+        _ => LpEngine::Simplex,
+    };
+    println!("relaxations: {lp_engine:?}");
     let solver = BranchAndBound::new(BnbSettings {
         time_limit: 20.0,
+        lp_engine,
         ..BnbSettings::default()
     });
     let mut json = String::from("{");
