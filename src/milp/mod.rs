@@ -14,3 +14,11 @@ pub mod synthetic;
 
 pub use bnb::{BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus};
 pub use model::{MilpError, MilpProblem, Row, VarKind, Variable};
+
+/// Total order of `f64` that treats `-0.0` and `+0.0` as equal. `f64::max`/`min` leave
+/// the sign of a zero result unspecified (x86 and wasm32 differ), so orderings that
+/// steer the search must not see it: the same problem must give the same tree on every
+/// platform.
+pub(crate) fn cmp_f64(a: f64, b: f64) -> std::cmp::Ordering {
+    (a + 0.0).total_cmp(&(b + 0.0))
+}

@@ -12,6 +12,7 @@
 use super::super::propagate::propagate;
 use super::super::relax::LpOutcome;
 use super::search::Search;
+use crate::milp::cmp_f64;
 
 impl Search<'_> {
     /// Run the heuristics from relaxation point `x` of the node box `[lo, hi]`.
@@ -94,7 +95,7 @@ impl Search<'_> {
                 self.offer(&x);
                 return;
             }
-            frac.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+            frac.sort_by(|a, b| cmp_f64(a.1, b.1).then(a.0.cmp(&b.0)));
             let take = frac.len().div_ceil(4);
             for &(j, _) in frac.iter().take(take) {
                 let v = x[j].round().clamp(lo[j], hi[j]);

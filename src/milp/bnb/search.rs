@@ -9,6 +9,7 @@ use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmSt
 use super::pseudocost::PseudoCosts;
 use super::strong::ChildEval;
 use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus};
+use crate::milp::cmp_f64;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
@@ -58,9 +59,7 @@ impl PartialOrd for Node {
 impl Ord for Node {
     /// Max-heap order: the smallest bound is the greatest; then deeper, then older.
     fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .bound
-            .total_cmp(&self.bound)
+        cmp_f64(other.bound, self.bound)
             .then(self.depth.cmp(&other.depth))
             .then(other.id.cmp(&self.id))
     }

@@ -11,6 +11,7 @@
 use super::super::relax::LpOutcome;
 use super::super::simplex::WarmStart;
 use super::search::{Node, NodeBox, Search};
+use crate::milp::cmp_f64;
 use std::sync::Arc;
 
 /// What is known about a child before it is processed.
@@ -59,7 +60,7 @@ impl Search<'_> {
                 (k, f, d.max(EPS) * u.max(EPS))
             })
             .collect();
-        ranked.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+        ranked.sort_by(|a, b| cmp_f64(b.2, a.2).then(a.0.cmp(&b.0)));
         let mut best: Option<(Choice, f64)> = None;
         let mut strong_left = self.s.strong_candidates;
         for &(k, f, est) in &ranked {

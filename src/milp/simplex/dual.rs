@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{ColStatus, DualSimplex, SimplexOutcome, ARTIFICIAL, NONE, REFACTOR};
+use crate::milp::cmp_f64;
 
 impl DualSimplex {
     /// Factorise the current basis, repairing a singular one with logicals.
@@ -217,8 +218,8 @@ impl DualSimplex {
             let a = s * alpha[j];
             let d = self.d[j];
             let r = match self.status[j] {
-                ColStatus::Lower if a < -tol_p => (d.max(0.0) / -a, (d + tol_d) / -a),
-                ColStatus::Upper if a > tol_p => ((-d).max(0.0) / a, (tol_d - d) / a),
+                ColStatus::Lower if a < -tol_p => (pos(d) / -a, (d + tol_d) / -a),
+                ColStatus::Upper if a > tol_p => (pos(-d) / a, (tol_d - d) / a),
                 ColStatus::Zero if a.abs() > tol_p => (0.0, tol_d / a.abs()),
                 _ => continue,
             };
@@ -227,7 +228,7 @@ impl DualSimplex {
         if cand.is_empty() {
             return None;
         }
-        cand.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        cand.sort_by(|x, y| cmp_f64(x.0, y.0).then(x.2.cmp(&y.2)));
         let mut k = 0;
         while k < cand.len() {
             let j = cand[k].2;
@@ -468,5 +469,14 @@ impl DualSimplex {
             }
         }
         (r, b)
+    }
+}
+
+/// `max(v, 0)` with a positive zero on every platform.
+fn pos(v: f64) -> f64 {
+    if v > 0.0 {
+        v
+    } else {
+        0.0
     }
 }

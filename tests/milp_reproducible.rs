@@ -1,0 +1,56 @@
+//! Cross-platform reproducibility pins of the branch and bound: FNV-1a hashes of the
+//! solve statistics and solution bits of the paper's MPC step problems (scenario preset
+//! `paper`, steps 0–3, both controllers, 200-node limit, no binding time limit).
+//!
+//! Not correctness checks (tests/milp_engines.rs and tests/milp_bruteforce.rs check the
+//! optima): the same file runs natively and under wasm-bindgen-test in Node, and the
+//! browser must reproduce the native search exactly (same pivots, same tree). It caught
+//! `f64::max(-0.0, 0.0)`, whose sign differs between x86-64 and wasm32, steering the
+//! node order. A deliberate change of the search must update the pin.
+
+use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver};
+use riskstl::mpc::{step_problem, ControllerKind};
+use riskstl::scenario::preset;
+
+fn fnv(h: &mut u64, bytes: impl IntoIterator<Item = u8>) {
+    for b in bytes {
+        *h ^= u64::from(b);
+        *h = h.wrapping_mul(0x100000001b3);
+    }
+}
+
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+fn paper_step_solves_are_pinned() {
+    let prepared = preset("paper").unwrap().prepare().unwrap();
+    let solver = BranchAndBound::new(BnbSettings {
+        node_limit: 200,
+        time_limit: 1e9,
+        ..BnbSettings::default()
+    });
+    let mut h = 0xcbf29ce484222325u64;
+    for kind in [ControllerKind::Nominal, ControllerKind::Tightened] {
+        for t in 0..4 {
+            let m = step_problem(&prepared, kind, t).unwrap();
+            let s = solver.solve(&m.problem, None).unwrap();
+            let counts = [
+                s.nodes,
+                s.lp_count,
+                s.simplex_iterations,
+                s.clarabel_fallbacks,
+            ];
+            fnv(
+                &mut h,
+                counts.iter().flat_map(|c| (*c as u64).to_le_bytes()),
+            );
+            fnv(
+                &mut h,
+                s.objective.unwrap_or(f64::NAN).to_bits().to_le_bytes(),
+            );
+            for x in s.x.unwrap_or_default() {
+                fnv(&mut h, (x + 0.0).to_bits().to_le_bytes());
+            }
+        }
+    }
+    assert_eq!(h, 11708896725394559993);
+}
