@@ -276,8 +276,10 @@ def run_grid(args, paper, solvers):
     cells = []
     timeouts = {}  # (encoding, kind, solver) -> [(n, k)]
     t_start = time.perf_counter()
-    for n in args.agents:
-        for k in args.steps:
+    # horizon outer, agents inner: a cell comes after every cell that can skip it, and the
+    # budget, if it binds, cuts the longest horizons for every N alike
+    for k in args.steps:
+        for n in args.agents:
             for enc in args.encodings:
                 path = write_scenario(args.out, paper, n, k, enc)
                 for kind in args.kinds:
@@ -385,7 +387,7 @@ def main():
                    help=f"default {','.join(FULL_ENCODINGS)} ({','.join(ENCODINGS)} with --quick)")
     p.add_argument("--kinds", type=lambda t: t.split(","), default=KINDS)
     p.add_argument("--time-limit", type=float, default=60.0)
-    p.add_argument("--budget", type=float, default=1400.0,
+    p.add_argument("--budget", type=float, default=1500.0,
                    help="wall seconds after which no new solve is started")
     p.add_argument("--no-gurobi", action="store_true")
     p.add_argument("--out", default=os.path.join(ROOT, "target", "scaling"))
@@ -404,6 +406,8 @@ def main():
     else:
         print("gurobipy not available: Gurobi column left out")
     cells, wall = run_grid(args, paper, solvers)
+    cells.sort(key=lambda c: (c["agents"], c["steps"], ENCODINGS.index(c["encoding"])
+                              if c["encoding"] in ENCODINGS else 9, c["kind"]))
     md = table(cells, args.time_limit, solvers)
     print()
     print(md)
