@@ -324,7 +324,7 @@ def ratio(cell, a, b, limit):
     if not ra or not rb or ra.get("status") != "optimal" or rb.get("status") != "optimal":
         if ra and rb and ra.get("status") in ("limit", "skipped (> limit)") and \
                 rb.get("status") == "optimal":
-            return f"> {limit / max(rb['seconds'], 1e-6):.0f}"
+            return f"> {limit / max(rb['seconds'], 1e-6):.1f}"
         return "-"
     return f"{ra['seconds'] / max(rb['seconds'], 1e-6):.2f}"
 
@@ -374,6 +374,29 @@ def table(cells, limit, solvers):
     return "\n".join(lines)
 
 
+def sort_cells(cells):
+    cells.sort(key=lambda c: (c["agents"], c["steps"], ENCODINGS.index(c["encoding"])
+                              if c["encoding"] in ENCODINGS else 9, c["kind"]))
+
+
+def print_saved(paths):
+    """Merge the cells of earlier runs (a later file replaces a cell of an earlier one)."""
+    merged, limit = {}, None
+    for path in paths:
+        with open(path) as f:
+            data = json.load(f)
+        limit = data["time_limit"]
+        for c in data["cells"]:
+            merged[(c["agents"], c["steps"], c["encoding"], c["kind"])] = c
+    cells = list(merged.values())
+    sort_cells(cells)
+    solvers = {name for c in cells for name in c["results"]}
+    print(table(cells, limit, solvers))
+    bad = [c for c in cells if c["disagreements"]]
+    print(f"\n{len(cells)} cells; {len(bad)} with disagreements")
+    return 1 if bad else 0
+
+
 def int_list(text):
     return [int(v) for v in text.split(",") if v]
 
@@ -391,7 +414,11 @@ def main():
                    help="wall seconds after which no new solve is started")
     p.add_argument("--no-gurobi", action="store_true")
     p.add_argument("--out", default=os.path.join(ROOT, "target", "scaling"))
+    p.add_argument("--table-from", nargs="+", metavar="JSON",
+                   help="only print the table of earlier results.json files (merged)")
     args = p.parse_args()
+    if args.table_from:
+        return print_saved(args.table_from)
     args.agents = args.agents or (QUICK_AGENTS if args.quick else FULL_AGENTS)
     args.steps = args.steps or (QUICK_STEPS if args.quick else FULL_STEPS)
     args.encodings = args.encodings or (ENCODINGS if args.quick else FULL_ENCODINGS)
@@ -406,8 +433,7 @@ def main():
     else:
         print("gurobipy not available: Gurobi column left out")
     cells, wall = run_grid(args, paper, solvers)
-    cells.sort(key=lambda c: (c["agents"], c["steps"], ENCODINGS.index(c["encoding"])
-                              if c["encoding"] in ENCODINGS else 9, c["kind"]))
+    sort_cells(cells)
     md = table(cells, args.time_limit, solvers)
     print()
     print(md)
@@ -430,4 +456,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
