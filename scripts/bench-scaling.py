@@ -31,7 +31,10 @@ of wall time (reported "not run").
 Usage: scripts/bench-scaling.sh [--quick]   (builds, installs highspy, then this)
        python3 scripts/bench-scaling.py [--quick] [--budget S] [--time-limit S]
                                         [--agents 1,2] [--steps 10,20] [--encodings big-m]
-                                        [--kinds nominal] [--no-gurobi] [--out DIR]
+                                        [--kinds nominal] [--solvers highs,gurobi]
+                                        [--no-gurobi] [--out DIR]
+       python3 scripts/bench-scaling.py --table-from A/results.json B/results.json
+                                        (merge earlier runs into one table)
 Exit status 1 if any two solvers disagree (objective or feasibility).
 """
 import argparse
@@ -360,13 +363,13 @@ def table(cells, limit, solvers):
             obj_s = f"{obj:.4f}"
         if c["disagreements"]:
             obj_s += " **DISAGREE**"
-        ours = rs["ours"]
+        ours = rs.get("ours", {})
         nodes = ours.get("nodes")
         row = [str(c["agents"]), str(c["steps"]), c["encoding"], c["kind"],
                f"{c['columns']}/{c['rows']}/{c['binaries']}", obj_s, fmt_time(ours, limit),
-               "-" if nodes is None else str(nodes), fmt_time(rs["highs"], limit)]
+               "-" if nodes is None else str(nodes), fmt_time(rs.get("highs", {}), limit)]
         if g:
-            row.append(fmt_time(rs["gurobi"], limit))
+            row.append(fmt_time(rs.get("gurobi", {}), limit))
         row.append(ratio(c, "ours", "highs", limit))
         if g:
             row.append(ratio(c, "ours", "gurobi", limit))
@@ -380,15 +383,21 @@ def sort_cells(cells):
 
 
 def print_saved(paths):
-    """Merge the cells of earlier runs (a later file replaces a cell of an earlier one)."""
+    """Merge the cells of earlier runs (a later file's result of a solver replaces an earlier)."""
     merged, limit = {}, None
     for path in paths:
         with open(path) as f:
             data = json.load(f)
         limit = data["time_limit"]
         for c in data["cells"]:
-            merged[(c["agents"], c["steps"], c["encoding"], c["kind"])] = c
+            key = (c["agents"], c["steps"], c["encoding"], c["kind"])
+            if key in merged:
+                merged[key]["results"].update(c["results"])
+            else:
+                merged[key] = c
     cells = list(merged.values())
+    for c in cells:
+        c["disagreements"] = disagreements(c["results"])
     sort_cells(cells)
     solvers = {name for c in cells for name in c["results"]}
     print(table(cells, limit, solvers))
@@ -413,6 +422,8 @@ def main():
     p.add_argument("--budget", type=float, default=1500.0,
                    help="wall seconds after which no new solve is started")
     p.add_argument("--no-gurobi", action="store_true")
+    p.add_argument("--solvers", type=lambda t: t.split(","), default=["ours", "highs", "gurobi"],
+                   help="subset of ours,highs,gurobi (default all)")
     p.add_argument("--out", default=os.path.join(ROOT, "target", "scaling"))
     p.add_argument("--table-from", nargs="+", metavar="JSON",
                    help="only print the table of earlier results.json files (merged)")
@@ -432,6 +443,7 @@ def main():
         solvers["gurobi"] = solve_gurobi
     else:
         print("gurobipy not available: Gurobi column left out")
+    solvers = {k: v for k, v in solvers.items() if k in args.solvers}
     cells, wall = run_grid(args, paper, solvers)
     sort_cells(cells)
     md = table(cells, args.time_limit, solvers)
