@@ -62,7 +62,9 @@ for (const workers of WORKER_COUNTS) {
   const during = r.longTasks.filter((x) => x.start >= t0 && x.start < simEnd);
   const after = r.longTasks.filter((x) => x.start >= simEnd);
   const max = (xs) => xs.reduce((m, x) => Math.max(m, x.duration), 0);
-  const same = native ? diffResults(r.result, native).length === 0 : null;
+  const diffs = native ? diffResults(r.result, native) : [];
+  const same = native ? diffs.length === 0 : null;
+  if (diffs.length > 0) console.log(`differences from native:\n  ${diffs.slice(0, 12).join('\n  ')}`);
   const row = {
     workers,
     runs: 2 * RUNS,

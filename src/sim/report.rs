@@ -116,10 +116,14 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
             },
         );
     }
+    // Step 0 is one solve shared by all runs (same known initial state): it is counted
+    // once, from the first run, whichever run (or worker) actually computed it, so the
+    // statistics do not depend on how the runs were split between threads or workers.
     let solves: Vec<&crate::mpc::StepRecord> = runs
         .iter()
-        .flat_map(|r| r.steps.iter())
-        .filter(|s| s.status.is_some() && !s.reused)
+        .enumerate()
+        .flat_map(|(i, r)| r.steps.iter().filter(move |s| s.t != 0 || i == 0))
+        .filter(|s| s.status.is_some())
         .collect();
     MonteCarloReport {
         controller: kind,
