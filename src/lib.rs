@@ -17,8 +17,9 @@
 //! robust VaR over the mean–covariance ambiguity set the margin is
 //! `Δ‖Σ^{1/2} L_{t−1}ᵀ a‖₂`, `Δ = √((1−δ)/δ)` (Lemma 1). The tightened formula is then an
 //! ordinary deterministic STL constraint, encoded as a mixed-integer linear program and
-//! solved by our branch and bound over Clarabel relaxations inside a receding-horizon MPC
-//! loop (eq. mpc_prob), and checked by closed-loop Monte Carlo.
+//! solved by our branch and bound (a warm-started dual simplex for the node LPs, Clarabel
+//! for quadratic costs and as fallback) inside a receding-horizon MPC loop
+//! (eq. mpc_prob), and checked by closed-loop Monte Carlo.
 //!
 //! ## Pipeline
 //!
