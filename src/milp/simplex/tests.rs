@@ -322,3 +322,53 @@ fn regression_feasible_lp_not_declared_infeasible() {
         o => panic!("{o:?}"),
     }
 }
+
+#[test]
+fn problems_without_rows_and_with_free_columns() {
+    // No rows: each column sits at the bound its cost asks for.
+    let mut p = MilpProblem::new("box");
+    p.add_continuous("x", -1.0, 2.0);
+    p.add_continuous("y", -3.0, 4.0);
+    p.objective = vec![(0, 1.0), (1, -2.0)];
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    let (lo, hi) = bounds(&p);
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { x, objective } => {
+            assert_eq!(x, vec![-1.0, 4.0]);
+            assert_eq!(objective, -9.0);
+        }
+        o => panic!("{o:?}"),
+    }
+    // A free column with a cost and no row to stop it: the simplex cannot conclude (the
+    // branch and bound then asks Clarabel, which reports the LP unbounded).
+    let mut q = MilpProblem::new("free");
+    q.add_continuous("z", f64::NEG_INFINITY, f64::INFINITY);
+    q.objective = vec![(0, 1.0)];
+    let mut s = DualSimplex::new(&q, SimplexSettings::default()).unwrap();
+    let (lo, hi) = bounds(&q);
+    assert_eq!(s.solve(&lo, &hi, f64::INFINITY), SimplexOutcome::Failed);
+    // A free column held by rows: z >= 1 and z <= 5, min z.
+    q.add_ge("l", vec![(0, 1.0)], 1.0);
+    q.add_le("u", vec![(0, 1.0)], 5.0);
+    let mut s = DualSimplex::new(&q, SimplexSettings::default()).unwrap();
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { objective, .. } => assert!((objective - 1.0).abs() < 1e-12),
+        o => panic!("{o:?}"),
+    }
+    // Wrong lengths and crossed or NaN bounds are statuses, not panics.
+    assert_eq!(
+        s.solve(&[0.0, 1.0], &[1.0], f64::INFINITY),
+        SimplexOutcome::Failed
+    );
+    assert_eq!(
+        s.solve(&[2.0], &[1.0], f64::INFINITY),
+        SimplexOutcome::Infeasible
+    );
+    assert_eq!(
+        s.solve(&[f64::NAN], &[1.0], f64::INFINITY),
+        SimplexOutcome::Infeasible
+    );
+    // Quadratic objectives are not for the simplex.
+    q.quadratic = vec![(0, 0, 1.0)];
+    assert!(DualSimplex::new(&q, SimplexSettings::default()).is_none());
+}
