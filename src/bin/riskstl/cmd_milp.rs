@@ -1,4 +1,4 @@
-//! `riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel]`: solve an MPS file with our
+//! `riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel] [--settings JSON]`: solve an MPS file with our
 //! branch and bound and print `{status, objective, best_bound, nodes, time_ms}`.
 //!
 //! `riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]`:
@@ -31,7 +31,7 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
         Some("solve") => solve(&argv[1..]),
         Some("export") => export(&argv[1..]),
         _ => Err(CliError::user(
-            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel]\n       \
+            "usage: riskstl milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine simplex|clarabel] [--settings JSON]\n       \
              riskstl milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]",
         )),
     }
@@ -39,14 +39,18 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
 
 fn solve(argv: &[String]) -> Result<(), CliError> {
     let args = Args::parse(argv, &[])?;
-    args.only(&["time-limit", "gap", "lp-engine"])?;
+    args.only(&["time-limit", "gap", "lp-engine", "settings"])?;
     let [path] = args.positional.as_slice() else {
         return Err(CliError::user("milp solve needs exactly one FILE.mps"));
     };
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::user(format!("cannot read {path}: {e}")))?;
     let problem = read_mps(&text).map_err(|e| CliError::user(format!("{path}: {e}")))?;
-    let mut settings = BnbSettings::default();
+    let mut settings = match args.get("settings") {
+        None => BnbSettings::default(),
+        Some(text) => serde_json::from_str::<BnbSettings>(text)
+            .map_err(|e| CliError::user(format!("--settings: {e}")))?,
+    };
     if let Some(t) = args.get_f64("time-limit")? {
         settings.time_limit = t;
     }
@@ -54,7 +58,8 @@ fn solve(argv: &[String]) -> Result<(), CliError> {
         settings.rel_gap = g;
     }
     match args.get("lp-engine") {
-        None | Some("simplex") => settings.lp_engine = LpEngine::Simplex,
+        None => {}
+        Some("simplex") => settings.lp_engine = LpEngine::Simplex,
         Some("clarabel") => settings.lp_engine = LpEngine::Clarabel,
         Some(other) => {
             return Err(CliError::user(format!(

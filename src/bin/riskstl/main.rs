@@ -43,7 +43,7 @@ commands:
   eval FORMULA --trace T.csv [--dt D] [--signal]
   tighten FORMULA --system S.json --delta D [--measure M] [--saturate-after S]
   risk FORMULA --runs R.json --measure M --delta D
-  milp solve FILE.mps [--time-limit S] [--gap G]
+  milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine E] [--settings JSON]
   milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]
   scenario show [NAME] | scenario check FILE|NAME
   experiment paper|FILE.json [--runs N] [--seed S] [--out DIR] [--quiet]
