@@ -288,10 +288,15 @@ impl DualSimplex {
 
     /// Objective `cᵀx + c0` at the current point.
     fn objective(&self) -> f64 {
+        self.objective_at(&self.x)
+    }
+
+    /// Objective `cᵀx + c0` at structural values `x`.
+    fn objective_at(&self, x: &[f64]) -> f64 {
         self.offset
             + (0..self.n)
                 .filter(|&j| self.cost[j] != 0.0)
-                .map(|j| self.cost[j] * self.x[j])
+                .map(|j| self.cost[j] * x[j])
                 .sum::<f64>()
     }
 
@@ -319,11 +324,7 @@ impl DualSimplex {
                 let x: Vec<f64> = (0..self.n)
                     .map(|j| self.x[j].clamp(self.lo[j], self.hi[j]))
                     .collect();
-                let objective = self.offset
-                    + (0..self.n)
-                        .filter(|&j| self.cost[j] != 0.0)
-                        .map(|j| self.cost[j] * x[j])
-                        .sum::<f64>();
+                let objective = self.objective_at(&x);
                 SimplexOutcome::Optimal { x, objective }
             }
             other => other,

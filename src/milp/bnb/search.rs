@@ -180,7 +180,6 @@ impl<'a> Search<'a> {
             root_lo: p.vars.iter().map(|v| v.lower).collect(),
             root_hi: p.vars.iter().map(|v| v.upper).collect(),
             pc: PseudoCosts::new(ints.len()),
-            ints,
             clock: Clock::start(),
             incumbent: None,
             heap: BinaryHeap::new(),
@@ -207,37 +206,13 @@ impl<'a> Search<'a> {
             },
             simplex_failures: 0,
             simplex_iterations: 0,
-            locks: Vec::new(),
+            locks: locks(p, &ints),
             current_warm: None,
             current_box: None,
             last_box: None,
             colrows: ColumnRows::new(p),
+            ints,
         }
-        .with_locks()
-    }
-
-    fn with_locks(mut self) -> Self {
-        let mut pos = vec![usize::MAX; self.p.vars.len()];
-        for (k, &j) in self.ints.iter().enumerate() {
-            pos[j] = k;
-        }
-        let mut locks = vec![(0u32, 0u32); self.ints.len()];
-        for r in &self.p.rows {
-            let (lf, uf) = (r.lower.is_finite(), r.upper.is_finite());
-            for &(j, a) in &r.coeffs {
-                let Some(l) = pos.get(j).and_then(|&k| locks.get_mut(k)) else {
-                    continue;
-                };
-                if (a > 0.0 && uf) || (a < 0.0 && lf) {
-                    l.1 += 1;
-                }
-                if (a > 0.0 && lf) || (a < 0.0 && uf) {
-                    l.0 += 1;
-                }
-            }
-        }
-        self.locks = locks;
-        self
     }
 
     /// Prune threshold: nodes with a bound at or above it cannot improve enough.
@@ -699,4 +674,29 @@ impl<'a> Search<'a> {
         let up = self.make_node(node.depth + 1, node.bound, up_lo, node.hi, None);
         vec![(down, true), (up, false)]
     }
+}
+
+/// Per integer position: (down-locks, up-locks), the rows that moving the variable down
+/// (up) can violate.
+fn locks(p: &MilpProblem, ints: &[usize]) -> Vec<(u32, u32)> {
+    let mut pos = vec![usize::MAX; p.vars.len()];
+    for (k, &j) in ints.iter().enumerate() {
+        pos[j] = k;
+    }
+    let mut locks = vec![(0u32, 0u32); ints.len()];
+    for r in &p.rows {
+        let (lf, uf) = (r.lower.is_finite(), r.upper.is_finite());
+        for &(j, a) in &r.coeffs {
+            let Some(l) = pos.get(j).and_then(|&k| locks.get_mut(k)) else {
+                continue;
+            };
+            if (a > 0.0 && uf) || (a < 0.0 && lf) {
+                l.1 += 1;
+            }
+            if (a > 0.0 && lf) || (a < 0.0 && uf) {
+                l.0 += 1;
+            }
+        }
+    }
+    locks
 }

@@ -350,8 +350,12 @@ impl DualSimplex {
                 return SimplexOutcome::Infeasible;
             };
             col.iter_mut().for_each(|v| *v = 0.0);
-            for (i, a) in self.column(q) {
-                col[i] += a;
+            if q < n {
+                for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
+                    col[i] += a;
+                }
+            } else {
+                col[q - n] = -1.0;
             }
             self.lu.ftran(&mut col);
             let (ac, ar) = (col[r], alpha[q]);
@@ -420,36 +424,12 @@ impl DualSimplex {
     }
 }
 
+#[cfg(test)]
 impl DualSimplex {
-    /// Diagnostics: (max |a_i x − s_i|, max nonbasic bound violation, max dual
-    /// infeasibility of the stored reduced costs, same after recomputing them).
-    #[doc(hidden)]
-    pub fn diagnose(&mut self) -> (f64, f64, f64, f64) {
-        let (r, b) = self.residual();
-        let d1 = self.dual_infeasibility();
-        self.compute_duals();
-        (r, b, d1, self.dual_infeasibility())
-    }
-
-    fn dual_infeasibility(&self) -> f64 {
-        let mut worst: f64 = 0.0;
-        for j in 0..self.n + self.m {
-            if self.pos[j] != NONE || self.lo[j] == self.hi[j] {
-                continue;
-            }
-            let d = self.d[j];
-            let v = match self.status[j] {
-                ColStatus::Lower => -d,
-                ColStatus::Upper => d,
-                _ => d.abs(),
-            };
-            worst = worst.max(v);
-        }
-        worst
-    }
-
-    /// Debug: max |a_i x - s_i| and max bound violation of nonbasic columns.
-    pub(super) fn residual(&self) -> (f64, f64) {
+    /// Test check of a final basis: (max |a_i x − s_i| over the rows, max bound
+    /// violation of non-artificial columns, max dual infeasibility of freshly computed
+    /// reduced costs).
+    pub(super) fn consistency(&mut self) -> (f64, f64, f64) {
         let mut r: f64 = 0.0;
         for i in 0..self.m {
             let mut s = -self.x[self.n + i];
@@ -460,15 +440,24 @@ impl DualSimplex {
         }
         let mut b: f64 = 0.0;
         for j in 0..self.n + self.m {
-            if self.x[j].is_nan() {
-                b = f64::NAN;
-                break;
-            }
             if !self.artificial[j] {
                 b = b.max(self.lo[j] - self.x[j]).max(self.x[j] - self.hi[j]);
             }
         }
-        (r, b)
+        self.compute_duals();
+        let mut d: f64 = 0.0;
+        for j in 0..self.n + self.m {
+            if self.pos[j] != NONE || self.lo[j] == self.hi[j] {
+                continue;
+            }
+            let v = match self.status[j] {
+                ColStatus::Lower => -self.d[j],
+                ColStatus::Upper => self.d[j],
+                _ => self.d[j].abs(),
+            };
+            d = d.max(v);
+        }
+        (r, b, d)
     }
 }
 

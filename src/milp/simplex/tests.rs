@@ -149,6 +149,11 @@ fn agree(s: &mut DualSimplex, p: &MilpProblem, lo: &[f64], hi: &[f64], tag: &str
                 p.max_scaled_violation(x) <= 1e-7,
                 "{tag}: point violates rows"
             );
+            let (rows, bounds, dual) = s.consistency();
+            assert!(
+                rows < 1e-7 && bounds < 1e-7 && dual < 1e-7,
+                "{tag}: residual {rows}, bound violation {bounds}, dual infeasibility {dual}"
+            );
             assert!((p.objective_value(x) - objective).abs() < 1e-7);
         }
         (SimplexOutcome::Infeasible, LpOutcome::Infeasible) => {}
