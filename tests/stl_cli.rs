@@ -124,6 +124,20 @@ fn user_error(args: &[&str], message: &str) {
     );
 }
 
+/// A usage error (clap's): exit code 2, nothing on stdout, and on stderr an `error:` line
+/// containing every fragment, and a pointer to `--help`.
+fn usage_error(args: &[&str], fragments: &[&str]) {
+    let out = riskstl(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    assert!(out.stdout.is_empty(), "{args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: "), "{args:?}: {err}");
+    for f in fragments {
+        assert!(err.contains(f), "{args:?}: {err} lacks {f}");
+    }
+    assert!(err.contains("--help"), "{args:?}: {err}");
+}
+
 #[test]
 fn every_user_error_is_rendered_with_exit_code_2() {
     let ok = temp_file("ok.csv", "t,x\n0,1\n1,2\n");
@@ -179,35 +193,49 @@ fn every_user_error_is_rendered_with_exit_code_2() {
         &["eval", "y >= 0", "--trace", ok],
         &format!("{ok}: the CSV has no column 'y' (header: t,x)"),
     );
-    // --dt not positive or not a number
-    for dt in ["0", "-0.5"] {
-        let v: f64 = dt.parse().unwrap();
-        user_error(
+    // --dt not positive or not a number, or without a value: usage errors naming the flag
+    for (dt, why) in [
+        ("0", "0 is not positive"),
+        ("-0.5", "-0.5 is not positive"),
+        ("inf", "expected a finite number"),
+        ("abc", "expected a finite number"),
+    ] {
+        usage_error(
             &["eval", "x >= 0", "--trace", ok, "--dt", dt],
-            &format!("--dt must be positive, got {v}"),
+            &[&format!("invalid value '{dt}' for '--dt <SECONDS>': {why}")],
         );
     }
-    user_error(
-        &["parse", "x >= 0", "--dt", "inf"],
-        "--dt: 'inf' is not a finite number",
+    usage_error(
+        &["parse", "x >= 0", "--dt"],
+        &["a value is required for '--dt <SECONDS>'"],
     );
-    user_error(&["parse", "x >= 0", "--dt"], "option --dt needs a value");
-    // unknown options, also as the last argument and in --name=value form
-    user_error(
+    // unknown options, also as the last argument, with a suggestion
+    usage_error(
         &["eval", "x >= 0", "--trace", ok, "--sigal"],
-        "unknown option --sigal (known: --dt, --trace, --signal; \
-         write '--dt 0.1', not '--dt=0.1')",
+        &[
+            "unexpected argument '--sigal'",
+            "a similar argument exists: '--signal'",
+        ],
     );
-    user_error(
-        &["parse", "x >= 0", "--dt=0.1"],
-        "unknown option --dt=0.1 (known: --dt; write '--dt 0.1', not '--dt=0.1')",
+    usage_error(
+        &["parse", "x >= 0", "--dtt=0.1"],
+        &[
+            "unexpected argument '--dtt'",
+            "a similar argument exists: '--dt'",
+        ],
     );
     // missing pieces
-    user_error(&["parse"], "missing FORMULA (the text itself or @file.stl)");
-    user_error(&["eval", "x >= 0"], "eval needs --trace T.csv");
-    user_error(
+    usage_error(
+        &["parse"],
+        &["required arguments were not provided", "<FORMULA>"],
+    );
+    usage_error(
+        &["eval", "x >= 0"],
+        &["required arguments were not provided", "--trace <FILE.csv>"],
+    );
+    usage_error(
         &["eval", "x", ">=", "0", "--trace", ok],
-        "expected one FORMULA, got 3 arguments (quote the formula)",
+        &["unexpected argument '>='"],
     );
     // the trace is too short for len(φ) = 2
     user_error(

@@ -63,6 +63,7 @@ pub enum SolveStatus {
 
 /// Which method solves the node relaxations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum LpEngine {
     /// Our dual simplex ([`super::simplex`]), warm-started from the parent's basis, with

@@ -40,6 +40,7 @@ use serde::{Deserialize, Serialize};
 
 /// Which controller: Type 1 or Type 2 of the paper's experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ControllerKind {
     /// Deterministic MPC on the nominal model (Type 1).

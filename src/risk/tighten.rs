@@ -38,6 +38,7 @@ use serde::{Deserialize, Serialize};
 
 /// How margins are computed.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum TighteningMethod {
     /// Lemma 1: Δ‖Σ^{1/2} L^T a‖ with Δ = √((1−δ)/δ).

@@ -55,10 +55,17 @@ impl Scenario {
     /// Read a scenario from JSON text (unknown fields are errors).
     ///
     /// # Errors
-    /// A [`ScenarioError`] with the JSON path where reading stopped (as far as serde
-    /// reports it) and the line/column in the message.
+    /// A [`ScenarioError`] whose `field` is the JSON path where reading stopped
+    /// (`mpc.horizon_steps` for an unknown field, `agents[0].initial_state[1]` for a
+    /// wrong type; empty for malformed JSON or a problem with the whole document), with
+    /// the line and column in the message.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
-        serde_json::from_str(text).map_err(|e| ScenarioError::new("", e.to_string()))
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            ScenarioError::new(field, e.into_inner().to_string())
+        })
     }
 
     /// Pretty JSON text of the scenario.

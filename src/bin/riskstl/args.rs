@@ -1,102 +1,399 @@
-//! Small shared argument helpers.
-use crate::CliError;
+//! The grammar of the command line (clap derive, laid out as ruff's `args.rs`): one
+//! [`Command`] enum with one `*Args` struct per subcommand. Doc comments are the help
+//! text; enums are `ValueEnum`s (the library's own where it has one). Value parsers check
+//! ranges here, so that a bad flag is a usage error naming the flag (exit 2), never an
+//! error from deep inside the library.
+//!
+//! Arguments are read with `args_os`: a path may be any byte string, and a non-UTF-8 value
+//! where text is expected (a formula, a preset name) is a usage error.
+//!
+//! Growing the command line: a new subcommand is one more `Command` variant and one more
+//! `*Args` struct; the Monte Carlo options shared by `experiment` and later commands that
+//! run or merge experiments (`sweep`, `merge`, `--shard K/M`) are [`RunArgs`] and
+//! [`OutputArgs`], flattened into each.
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap_complete::Shell;
+use riskstl::milp::LpEngine;
+use riskstl::mpc::ControllerKind;
+use riskstl::risk::{RiskMeasure, TighteningMethod};
+use std::path::PathBuf;
 
-/// Parsed arguments: positionals and `--flag [value]` options.
-pub struct Args {
-    /// Positional arguments in order.
-    pub positional: Vec<String>,
-    /// `(name, value)`; flags without a value have `None`.
-    pub options: Vec<(String, Option<String>)>,
+/// Control design under risk-based Signal Temporal Logic.
+///
+/// Every command prints JSON on stdout (`completions` prints a shell script, `milp export`
+/// without --out the MPS text). User errors go to stderr, parse errors with a caret under
+/// the offending text, and exit with code 2.
+#[derive(Debug, Parser)]
+#[command(
+    name = "riskstl",
+    version,
+    propagate_version = true,
+    after_help = "FORMULA is the formula text itself or @path/to/file.stl.\n\
+                  Examples of every command: README.md, section \"The command line\"."
+)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
 }
 
-impl Args {
-    /// Split `argv`; `flags` lists the options that take no value.
-    pub fn parse(argv: &[String], flags: &[&str]) -> Result<Args, CliError> {
-        let mut positional = Vec::new();
-        let mut options = Vec::new();
-        let mut it = argv.iter();
-        while let Some(a) = it.next() {
-            if let Some(name) = a.strip_prefix("--") {
-                if flags.contains(&name) {
-                    options.push((name.to_string(), None));
-                } else {
-                    let v = it
-                        .next()
-                        .ok_or_else(|| CliError::user(format!("option --{name} needs a value")))?;
-                    options.push((name.to_string(), Some(v.clone())));
-                }
-            } else {
-                positional.push(a.clone());
-            }
-        }
-        Ok(Args {
-            positional,
-            options,
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Parse a formula: its negation normal form, length, predicates and variables.
+    Parse(ParseArgs),
+    /// Evaluate a formula on a trace (CSV): satisfaction, robustness, robustness signal.
+    Eval(EvalArgs),
+    /// Tighten a formula's predicates against a stochastic linear system (Lemma 1 margins).
+    Tighten(TightenArgs),
+    /// The risk of violating a formula over sampled runs (Definition 1, Theorem 1).
+    Risk(RiskArgs),
+    /// Solve an MPS file with our branch and bound, or export an MPC step's MILP.
+    #[command(subcommand)]
+    Milp(MilpCommand),
+    /// List, show and check scenarios (presets and scenario files).
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+    /// Closed-loop Monte Carlo of the nominal and the risk-tightened controller.
+    ///
+    /// Both controllers see the same disturbance realisations. The summary is printed on
+    /// stdout as JSON; with --out DIR the files results.json, runs.json and figure.svg are
+    /// written there as one set. Without --out nothing is written.
+    #[command(visible_alias = "simulate")]
+    Experiment(ExperimentArgs),
+    /// Print a shell completion script, e.g. `riskstl completions bash > riskstl.bash`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: Shell,
+    },
+}
+
+/// A formula argument and the time step its intervals are read in.
+#[derive(Debug, Args)]
+pub struct FormulaArgs {
+    /// The formula text, or @FILE to read it from a file.
+    #[arg(value_name = "FORMULA", allow_hyphen_values = true)]
+    pub formula: String,
+    /// Sampling period: interval bounds are in time units and must be multiples of it.
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    pub dt: Option<f64>,
+}
+
+/// `riskstl parse`.
+#[derive(Debug, Args)]
+pub struct ParseArgs {
+    #[command(flatten)]
+    pub formula: FormulaArgs,
+}
+
+/// `riskstl eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub formula: FormulaArgs,
+    /// The trace: a CSV file with a header row naming the variables (other columns are
+    /// ignored), one row per time step.
+    #[arg(long, value_name = "FILE.csv")]
+    pub trace: PathBuf,
+    /// Also print the robustness at every time step.
+    #[arg(long)]
+    pub signal: bool,
+}
+
+/// `riskstl tighten`.
+#[derive(Debug, Args)]
+pub struct TightenArgs {
+    /// The formula text, or @FILE; a JSON `Formula` (starting with `{`) is read as is.
+    #[arg(value_name = "FORMULA", allow_hyphen_values = true)]
+    pub formula: String,
+    /// The system: dynamics and disturbance (docs/system-json.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub system: PathBuf,
+    /// Risk bound δ of predicates without a bound of their own.
+    #[arg(long, value_name = "DELTA", default_value_t = 0.1, value_parser = probability)]
+    pub delta: f64,
+    /// How margins are computed.
+    #[arg(long, value_enum, default_value_t = TighteningMethod::DrVar)]
+    pub measure: TighteningMethod,
+    /// Stop growing the margins after this many seconds of prediction (the paper: 1).
+    #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
+    pub saturate_after: Option<f64>,
+    /// Time step of the formula's intervals (default: the system's).
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    pub dt: Option<f64>,
+    /// Seed of the empirical method's samples.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Number of disturbance samples of the empirical method.
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub samples: u64,
+    /// Also print the tightened formula as a JSON AST (with its margin vectors), which
+    /// `tighten` and `risk` read back.
+    #[arg(long)]
+    pub ast: bool,
+}
+
+/// The risk measures of `riskstl risk` (the `kind` of `RiskMeasure` in JSON).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MeasureKind {
+    /// E[X].
+    Expectation,
+    /// The essential supremum of X.
+    WorstCase,
+    /// E[X] + λ Var[X] (needs --lambda).
+    MeanVariance,
+    /// Value at risk VaR_δ (needs --delta).
+    Var,
+    /// Conditional value at risk CVaR_δ (needs --delta).
+    Cvar,
+    /// Entropic value at risk EVaR_δ (needs --delta).
+    Evar,
+    /// Distributionally robust VaR_δ over equal mean and variance (needs --delta).
+    DrVar,
+    /// Distributionally robust CVaR_δ (equal to DR-VaR; needs --delta).
+    DrCvar,
+}
+
+impl MeasureKind {
+    /// The measure with its parameter; `None` names the missing flag.
+    pub fn with(
+        self,
+        delta: Option<f64>,
+        lambda: Option<f64>,
+    ) -> Result<RiskMeasure, &'static str> {
+        let delta = || delta.ok_or("--delta");
+        Ok(match self {
+            MeasureKind::Expectation => RiskMeasure::Expectation,
+            MeasureKind::WorstCase => RiskMeasure::WorstCase,
+            MeasureKind::MeanVariance => RiskMeasure::MeanVariance {
+                lambda: lambda.ok_or("--lambda")?,
+            },
+            MeasureKind::Var => RiskMeasure::Var { delta: delta()? },
+            MeasureKind::Cvar => RiskMeasure::Cvar { delta: delta()? },
+            MeasureKind::Evar => RiskMeasure::Evar { delta: delta()? },
+            MeasureKind::DrVar => RiskMeasure::DrVar { delta: delta()? },
+            MeasureKind::DrCvar => RiskMeasure::DrCvar { delta: delta()? },
         })
     }
+}
 
-    /// The value of `--name`, if given.
-    pub fn get(&self, name: &str) -> Option<&str> {
-        self.options
-            .iter()
-            .rev()
-            .find(|(n, _)| n == name)
-            .and_then(|(_, v)| v.as_deref())
+/// `riskstl risk`.
+#[derive(Debug, Args)]
+pub struct RiskArgs {
+    #[command(flatten)]
+    pub formula: FormulaArgs,
+    /// The sampled runs: {"variables": [...], "runs": [[[state at step 0], ...], ...]}
+    /// (docs/risk.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub runs: PathBuf,
+    /// The risk measure applied to the violation (Definition 1).
+    #[arg(long, value_enum, default_value_t = MeasureKind::Cvar)]
+    pub measure: MeasureKind,
+    /// Risk level δ of var, cvar, evar, dr-var and dr-cvar.
+    #[arg(long, value_name = "DELTA", value_parser = probability)]
+    pub delta: Option<f64>,
+    /// Weight λ of mean-variance.
+    #[arg(long, value_name = "LAMBDA", value_parser = positive)]
+    pub lambda: Option<f64>,
+    /// The time step (index) at which the formula is evaluated.
+    #[arg(long, value_name = "STEP", default_value_t = 0)]
+    pub t: usize,
+}
+
+/// `riskstl milp ...`.
+#[derive(Debug, Subcommand)]
+pub enum MilpCommand {
+    /// Solve an MPS file; prints status, objective, bound, nodes and time.
+    Solve(MilpSolveArgs),
+    /// Write the MILP of one MPC step of run 0 as free MPS, to compare other solvers on
+    /// the identical problem.
+    Export(MilpExportArgs),
+}
+
+/// `riskstl milp solve`.
+#[derive(Debug, Args)]
+pub struct MilpSolveArgs {
+    /// The problem in (free or fixed) MPS format.
+    #[arg(value_name = "FILE.mps")]
+    pub file: PathBuf,
+    /// Wall-clock limit of the solve.
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    pub time_limit: Option<f64>,
+    /// Relative optimality gap at which the search stops.
+    #[arg(long, value_name = "GAP", value_parser = non_negative)]
+    pub gap: Option<f64>,
+    /// The solver of the node relaxations.
+    #[arg(long, value_enum)]
+    pub lp_engine: Option<LpEngine>,
+    /// Any subset of the branch-and-bound settings as a JSON object, e.g.
+    /// '{"node_limit": 1000}' (docs/milp.md); the other flags override it.
+    #[arg(long, value_name = "JSON")]
+    pub settings: Option<String>,
+    /// No progress spinner.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `riskstl milp export`.
+#[derive(Debug, Args)]
+pub struct MilpExportArgs {
+    /// A preset name (`riskstl scenario list`) or a scenario file.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: PathBuf,
+    /// Which controller's problem.
+    #[arg(long, value_enum, default_value_t = ControllerKind::Nominal)]
+    pub kind: ControllerKind,
+    /// The control step.
+    #[arg(long, value_name = "STEP", default_value_t = 0)]
+    pub step: usize,
+    /// Write the MPS file here (and print a JSON summary) instead of printing it.
+    #[arg(long, value_name = "FILE.mps")]
+    pub out: Option<PathBuf>,
+}
+
+/// `riskstl scenario ...`.
+#[derive(Debug, Subcommand)]
+pub enum ScenarioCommand {
+    /// The names of the presets.
+    List,
+    /// Print a preset as a scenario file (without NAME: the list of presets).
+    Show {
+        /// The preset.
+        #[arg(value_parser = clap::builder::PossibleValuesParser::new(riskstl::scenario::PRESETS))]
+        name: Option<String>,
+    },
+    /// Check a scenario (file or preset) and print what it prepares to.
+    Check {
+        /// A preset name or a scenario file.
+        #[arg(value_name = "FILE|NAME")]
+        scenario: PathBuf,
+    },
+}
+
+/// `riskstl experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// A preset name (`riskstl scenario list`) or a scenario file.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub run: RunArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// Which Monte Carlo runs: shared by the commands that run experiments.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Runs per controller (default: the scenario's `runs`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: Option<u64>,
+    /// Seed of the experiment (default: the scenario's `seed`).
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+}
+
+/// Where results go: shared by the commands that write result sets.
+#[derive(Debug, Args)]
+pub struct OutputArgs {
+    /// Write results.json, runs.json and figure.svg into DIR (created if missing). The
+    /// directory is checked before any run; the three files are replaced together.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Also print the summary as a text table on stderr.
+    #[arg(long)]
+    pub table: bool,
+    /// No progress bar (it is shown only when stderr is a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// A finite number > 0.
+fn positive(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| {
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("{x} is not positive"))
+        }
+    })
+}
+
+/// A finite number >= 0.
+fn non_negative(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| {
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("{x} is negative"))
+        }
+    })
+}
+
+/// A risk bound δ in (0, 1].
+fn probability(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| {
+        if x > 0.0 && x <= 1.0 {
+            Ok(x)
+        } else {
+            Err(format!("{x} is not in (0, 1]"))
+        }
+    })
+}
+
+fn number(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err("expected a finite number".to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_grammar_is_consistent() {
+        Cli::command().debug_assert();
     }
 
-    /// Whether the flag `--name` was given.
-    pub fn flag(&self, name: &str) -> bool {
-        self.options.iter().any(|(n, _)| n == name)
-    }
-
-    /// `--name` parsed as a number.
-    pub fn get_f64(&self, name: &str) -> Result<Option<f64>, CliError> {
-        match self.get(name) {
-            None => Ok(None),
-            Some(v) => v
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .map(Some)
-                .ok_or_else(|| CliError::user(format!("--{name}: '{v}' is not a finite number"))),
+    /// The `risk --measure` names are the `kind` names of `RiskMeasure` in JSON.
+    #[test]
+    fn measure_names_are_the_library_serde_names() {
+        for kind in MeasureKind::value_variants() {
+            let name = kind
+                .to_possible_value()
+                .expect("visible")
+                .get_name()
+                .to_string();
+            let m = kind
+                .with(Some(0.5), Some(1.0))
+                .expect("both parameters given");
+            let json = serde_json::to_value(m).expect("serialisable");
+            assert_eq!(json["kind"], name.as_str());
         }
     }
 
-    /// Reject options not in `known`.
-    pub fn only(&self, known: &[&str]) -> Result<(), CliError> {
-        for (n, _) in &self.options {
-            if !known.contains(&n.as_str()) {
-                return Err(CliError::user(format!("unknown option --{n}")));
+    /// The library enums used as `ValueEnum`s keep their serde names on the command line.
+    #[test]
+    fn value_enum_names_are_the_serde_names() {
+        fn check<T: ValueEnum + serde::Serialize>() {
+            for v in T::value_variants() {
+                let name = v
+                    .to_possible_value()
+                    .expect("visible")
+                    .get_name()
+                    .to_string();
+                assert_eq!(
+                    serde_json::to_value(v).expect("serialisable"),
+                    name.as_str()
+                );
             }
         }
-        Ok(())
-    }
-}
-
-/// A FORMULA argument: the text itself, or `@path` to read a file.
-pub fn formula_text(arg: &str) -> Result<String, CliError> {
-    match arg.strip_prefix('@') {
-        Some(path) => std::fs::read_to_string(path)
-            .map_err(|e| CliError::user(format!("cannot read {path}: {e}"))),
-        None => Ok(arg.to_string()),
-    }
-}
-
-/// Print a serialisable value as pretty JSON on stdout.
-pub fn print_json<T: serde::Serialize>(v: &T) -> Result<(), CliError> {
-    let s = serde_json::to_string_pretty(v).map_err(|e| CliError::user(e.to_string()))?;
-    write_stdout(&s)
-}
-
-/// Write `text` and a newline on stdout; a closed pipe (`riskstl ... | head`) is not an
-/// error.
-pub fn write_stdout(text: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match writeln!(out, "{text}").and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError::user(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
+        check::<TighteningMethod>();
+        check::<LpEngine>();
+        check::<ControllerKind>();
     }
 }

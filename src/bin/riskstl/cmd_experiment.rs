@@ -1,77 +1,88 @@
-//! `riskstl experiment paper|FILE.json [--runs N] [--seed S] [--out DIR]`.
-use crate::args::Args;
+//! `riskstl experiment SCENARIO [--runs N] [--seed S] [--out DIR] [--table] [--quiet]`:
+//! closed-loop Monte Carlo of both controllers.
+//!
+//! stdout gets the summary as JSON (the content of `results.json` plus the scenario name,
+//! seed, wall time and the files written). `--out DIR` is checked before the first run;
+//! `results.json`, `runs.json` and `figure.svg` are then written as one set
+//! ([`OutputSet`]). Without `--out` nothing is written: a command that was not asked to
+//! write files does not leave any behind.
+use crate::args::ExperimentArgs;
 use crate::cmd_scenario::{load, scenario_error};
+use crate::output::{json, json_pretty, print_json, text, OutputSet};
+use crate::progress::Progress;
 use crate::CliError;
 use riskstl::plot::experiment_svg;
 use riskstl::sim::{run_experiment, ExperimentResults, MonteCarloReport};
-use std::io::Write;
 use std::time::Instant;
 
-/// `experiment ...`
-pub fn run(argv: &[String]) -> Result<(), CliError> {
-    let args = Args::parse(argv, &["quiet"])?;
-    args.only(&["runs", "seed", "out", "quiet"])?;
-    let [name] = args.positional.as_slice() else {
-        return Err(CliError::user(
-            "usage: riskstl experiment paper|FILE.json [--runs N] [--seed S] [--out DIR]",
-        ));
-    };
-    let mut scenario = load(name)?;
-    if let Some(r) = args.get("runs") {
-        scenario.runs = r
-            .parse()
-            .map_err(|_| CliError::user(format!("--runs: '{r}' is not a count")))?;
-    }
-    if let Some(s) = args.get("seed") {
-        scenario.seed = s
-            .parse()
-            .map_err(|_| CliError::user(format!("--seed: '{s}' is not an unsigned integer")))?;
-    }
-    let out = std::path::PathBuf::from(args.get("out").unwrap_or("results"));
-    let prepared = scenario.prepare().map_err(scenario_error)?;
-    let total = 2 * scenario.runs;
-    let quiet = args.flag("quiet");
-    let started = Instant::now();
-    let mut progress = |done: usize| {
-        if !quiet {
-            eprint!("\rruns {done}/{total}");
-            let _ = std::io::stderr().flush();
-        }
-        true
-    };
-    let results = run_experiment(&prepared, scenario.runs, &mut progress)
-        .map_err(|e| CliError::user(e.to_string()))?;
-    let wall = started.elapsed().as_secs_f64();
-    if !quiet {
-        eprintln!();
-    }
-    std::fs::create_dir_all(&out)
-        .map_err(|e| CliError::user(format!("cannot create {}: {e}", out.display())))?;
-    let json = serde_json::to_string_pretty(&results.summary())
-        .map_err(|e| CliError::user(e.to_string()))?;
-    write(&out.join("results.json"), &json)?;
-    let runs = serde_json::json!({
-        "nominal": results.nominal_runs,
-        "tightened": results.tightened_runs,
-    });
-    let runs = serde_json::to_string(&runs).map_err(|e| CliError::user(e.to_string()))?;
-    write(&out.join("runs.json"), &runs)?;
-    let svg = experiment_svg(&prepared, &results).map_err(|e| CliError::user(e.to_string()))?;
-    write(&out.join("figure.svg"), &svg)?;
-    print!("{}", table(&results));
-    println!("wall time: {wall:.2} s ({total} runs)");
-    println!(
-        "wrote {}, {} (every run with its step records) and {}",
-        out.join("results.json").display(),
-        out.join("runs.json").display(),
-        out.join("figure.svg").display()
-    );
-    Ok(())
-}
+/// The files of an experiment's result set.
+pub const RESULT_FILES: [&str; 3] = ["results.json", "runs.json", "figure.svg"];
 
-fn write(path: &std::path::Path, text: &str) -> Result<(), CliError> {
-    std::fs::write(path, text)
-        .map_err(|e| CliError::user(format!("cannot write {}: {e}", path.display())))
+/// `experiment ...`
+pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
+    let mut scenario = load(&args.scenario)?;
+    if let Some(r) = args.run.runs {
+        scenario.runs =
+            usize::try_from(r).map_err(|_| CliError::user(format!("--runs {r}: too many")))?;
+    }
+    if let Some(s) = args.run.seed {
+        scenario.seed = s;
+    }
+    let prepared = scenario.prepare().map_err(scenario_error)?;
+    let out = match &args.output.out {
+        Some(dir) => Some(OutputSet::prepare(dir, &RESULT_FILES)?),
+        None => None,
+    };
+    let total = 2 * scenario.runs;
+    let bar = Progress::bar(total as u64, "runs", args.output.quiet);
+    let started = Instant::now();
+    let results = run_experiment(&prepared, scenario.runs, &mut |done| {
+        bar.set(done as u64);
+        true
+    });
+    let wall = started.elapsed().as_secs_f64();
+    bar.finish();
+    let results = match results {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(set) = out {
+                set.abandon();
+            }
+            return Err(CliError::user(e.to_string()));
+        }
+    };
+    let summary = results.summary();
+    let written = match out {
+        None => Vec::new(),
+        Some(set) => {
+            let svg = match experiment_svg(&prepared, &results) {
+                Ok(svg) => svg,
+                Err(e) => {
+                    set.abandon();
+                    return Err(CliError::user(e.to_string()));
+                }
+            };
+            let runs = serde_json::json!({
+                "nominal": results.nominal_runs,
+                "tightened": results.tightened_runs,
+            });
+            set.commit(vec![json_pretty(&summary), json(&runs), text(&svg)])?
+        }
+    };
+    if args.output.table {
+        eprint!("{}", table(&results));
+    }
+    let mut report = serde_json::to_value(&summary).map_err(|e| CliError::user(e.to_string()))?;
+    report["scenario"] = scenario.name.clone().into();
+    report["seed"] = scenario.seed.into();
+    report["runs_per_controller"] = scenario.runs.into();
+    report["wall_time_s"] = wall.into();
+    report["written"] = written
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .into();
+    print_json(&report)
 }
 
 fn count(k: usize, n: usize, ci: [f64; 2]) -> String {

@@ -1,7 +1,10 @@
-//! `riskstl scenario show NAME | scenario check FILE`.
-use crate::args::{print_json, Args};
+//! `riskstl scenario list | show [NAME] | check FILE|NAME`, and how every command reads a
+//! scenario argument (a preset name or a file).
+use crate::args::ScenarioCommand;
+use crate::output::print_json;
 use crate::CliError;
 use riskstl::scenario::{definition_deltas, preset, Scenario, ScenarioError, PRESETS};
+use std::path::Path;
 
 /// A scenario error as a user error naming the field.
 pub fn scenario_error(e: ScenarioError) -> CliError {
@@ -12,60 +15,59 @@ pub fn scenario_error(e: ScenarioError) -> CliError {
     }
 }
 
-/// A preset name or a path to a scenario JSON file.
-pub fn load(name_or_path: &str) -> Result<Scenario, CliError> {
-    if let Some(s) = preset(name_or_path) {
+/// A preset name or a path to a scenario JSON file (a preset name wins).
+pub fn load(name_or_path: &Path) -> Result<Scenario, CliError> {
+    if let Some(s) = name_or_path.to_str().and_then(preset) {
         return Ok(s);
     }
     let text = std::fs::read_to_string(name_or_path).map_err(|e| {
         CliError::user(format!(
-            "'{name_or_path}' is neither a preset ({}) nor a readable file: {e}",
+            "'{}' is neither a preset ({}) nor a readable file: {e}",
+            name_or_path.display(),
             PRESETS.join(", ")
         ))
     })?;
-    Scenario::from_json(&text).map_err(scenario_error)
+    Scenario::from_json(&text).map_err(|e| {
+        let CliError { message, code } = scenario_error(e);
+        CliError {
+            message: format!("{}: {message}", name_or_path.display()),
+            code,
+        }
+    })
 }
 
 /// `scenario ...`
-pub fn run(argv: &[String]) -> Result<(), CliError> {
-    let args = Args::parse(argv, &[])?;
-    args.only(&[])?;
-    match args
-        .positional
-        .iter()
-        .map(String::as_str)
-        .collect::<Vec<_>>()[..]
-    {
-        ["show"] | ["list"] => print_json(&PRESETS),
-        ["show", name] => match preset(name) {
+pub fn run(command: &ScenarioCommand) -> Result<(), CliError> {
+    match command {
+        ScenarioCommand::List | ScenarioCommand::Show { name: None } => print_json(PRESETS),
+        ScenarioCommand::Show { name: Some(name) } => match preset(name) {
             Some(s) => print_json(&s),
             None => Err(CliError::user(format!(
                 "unknown preset '{name}' (presets: {})",
                 PRESETS.join(", ")
             ))),
         },
-        ["check", path] => {
-            let p = load(path)?.prepare().map_err(scenario_error)?;
-            let checks: Vec<_> = p
-                .checks
-                .iter()
-                .map(|c| serde_json::json!({"name": c.name, "delta": c.delta, "kind": c.kind, "checks": c.units.len()}))
-                .collect();
-            print_json(&serde_json::json!({
-                "ok": true,
-                "name": p.scenario.name,
-                "variables": p.system.variables,
-                "inputs": p.system.inputs,
-                "len": p.steps,
-                "control_steps": p.steps,
-                "model_steps_per_control_step": p.ratio,
-                "formula": p.formula.to_string(),
-                "definitions": definition_deltas(&p.spec),
-                "risk_checks": checks,
-            }))
-        }
-        _ => Err(CliError::user(
-            "usage: riskstl scenario show [NAME] | riskstl scenario check FILE|NAME",
-        )),
+        ScenarioCommand::Check { scenario } => check(scenario),
     }
+}
+
+fn check(scenario: &Path) -> Result<(), CliError> {
+    let p = load(scenario)?.prepare().map_err(scenario_error)?;
+    let checks: Vec<_> = p
+        .checks
+        .iter()
+        .map(|c| serde_json::json!({"name": c.name, "delta": c.delta, "kind": c.kind, "checks": c.units.len()}))
+        .collect();
+    print_json(&serde_json::json!({
+        "ok": true,
+        "name": p.scenario.name,
+        "variables": p.system.variables,
+        "inputs": p.system.inputs,
+        "len": p.steps,
+        "control_steps": p.steps,
+        "model_steps_per_control_step": p.ratio,
+        "formula": p.formula.to_string(),
+        "definitions": definition_deltas(&p.spec),
+        "risk_checks": checks,
+    }))
 }

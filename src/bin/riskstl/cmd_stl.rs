@@ -1,54 +1,18 @@
 //! `riskstl parse` and `riskstl eval`: the STL front end (argument parsing and I/O only).
-use crate::args::{formula_text, print_json, Args};
+use crate::args::{EvalArgs, FormulaArgs, ParseArgs};
+use crate::output::{formula_text, print_json, read_text};
 use crate::CliError;
 use riskstl::stl::{self, Formula, ParseOptions, Spec, Trace};
 use serde_json::{json, Value};
 
 /// Parse `FORMULA` (text or `@file`) with `--dt`, rendering errors with a caret.
-fn load(args: &Args) -> Result<Spec, CliError> {
-    let arg = match args.positional.as_slice() {
-        [one] => one,
-        [] => {
-            return Err(CliError::user(
-                "missing FORMULA (the text itself or @file.stl)",
-            ))
-        }
-        more => {
-            return Err(CliError::user(format!(
-                "expected one FORMULA, got {} arguments (quote the formula)",
-                more.len()
-            )))
-        }
-    };
-    let src = formula_text(arg)?;
-    let dt = args.get_f64("dt")?.unwrap_or(1.0);
-    if dt <= 0.0 {
-        return Err(CliError::user(format!("--dt must be positive, got {dt}")));
-    }
+fn load(args: &FormulaArgs) -> Result<Spec, CliError> {
+    let src = formula_text(&args.formula)?;
     let opts = ParseOptions {
-        dt,
+        dt: args.dt.unwrap_or(1.0),
         ..ParseOptions::default()
     };
     stl::parse(&src, &opts).map_err(|e| CliError::user(e.render(&src)))
-}
-
-/// Split `argv`, rejecting options not in `known` before anything else (so that a
-/// misspelt flag at the end is "unknown", not "needs a value").
-fn split(argv: &[String], known: &[&str], flags: &[&str]) -> Result<Args, CliError> {
-    for a in argv {
-        if let Some(name) = a.strip_prefix("--") {
-            if !known.contains(&name) {
-                let list: Vec<String> = known.iter().map(|k| format!("--{k}")).collect();
-                return Err(CliError::user(format!(
-                    "unknown option --{name} (known: {}; write '--dt 0.1', not '--dt=0.1')",
-                    list.join(", ")
-                )));
-            }
-        }
-    }
-    let args = Args::parse(argv, flags)?;
-    args.only(known)?;
-    Ok(args)
 }
 
 /// The variables to read from the CSV: the formula's, or (for a formula without
@@ -89,9 +53,8 @@ fn predicates(f: &Formula, spec: &Spec) -> Vec<Value> {
 }
 
 /// `riskstl parse FORMULA [--dt D]`
-pub fn parse(argv: &[String]) -> Result<(), CliError> {
-    let args = split(argv, &["dt"], &[])?;
-    let spec = load(&args)?;
+pub fn parse(args: &ParseArgs) -> Result<(), CliError> {
+    let spec = load(&args.formula)?;
     let nnf = spec.formula.nnf();
     print_json(&json!({
         "nnf": nnf.display_with(&spec.variables, spec.dt).to_string(),
@@ -102,22 +65,18 @@ pub fn parse(argv: &[String]) -> Result<(), CliError> {
 }
 
 /// `riskstl eval FORMULA --trace T.csv [--dt D] [--signal]`
-pub fn eval(argv: &[String]) -> Result<(), CliError> {
-    let args = split(argv, &["dt", "trace", "signal"], &["signal"])?;
-    let spec = load(&args)?;
-    let path = args
-        .get("trace")
-        .ok_or_else(|| CliError::user("eval needs --trace T.csv"))?;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::user(format!("cannot read {path}: {e}")))?;
+pub fn eval(args: &EvalArgs) -> Result<(), CliError> {
+    let spec = load(&args.formula)?;
+    let path = &args.trace;
+    let text = read_text(path)?;
     let trace = Trace::from_csv(&text, &csv_variables(&spec, &text))
-        .map_err(|e| CliError::user(format!("{path}: {e}")))?;
+        .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
     let f = &spec.formula;
     let err = |e: stl::EvalError| CliError::user(e.to_string());
     let rob = stl::robustness(f, &trace, 0).map_err(err)?;
     let sat = stl::satisfied(f, &trace, 0).map_err(err)?;
     let mut out = json!({ "satisfied": sat, "robustness": finite_or_string(rob) });
-    if args.flag("signal") {
+    if args.signal {
         let sig = stl::robustness_signal(f, &trace).map_err(err)?;
         out["signal"] = sig.into_iter().map(finite_or_string).collect();
     }
@@ -125,7 +84,7 @@ pub fn eval(argv: &[String]) -> Result<(), CliError> {
 }
 
 /// JSON has no infinities: write them as the strings "inf" / "-inf".
-fn finite_or_string(x: f64) -> Value {
+pub fn finite_or_string(x: f64) -> Value {
     if x.is_finite() {
         json!(x)
     } else if x > 0.0 {

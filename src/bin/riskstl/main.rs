@@ -1,7 +1,10 @@
-//! The `riskstl` command line: argument parsing and I/O only; logic lives in the library.
+//! The `riskstl` command line: argument parsing (clap, [`args`]) and I/O only; the logic
+//! lives in the library.
 //!
-//! Every subcommand prints JSON on stdout. User errors are rendered on stderr and exit
-//! with code 2.
+//! Every subcommand prints JSON on stdout. Usage errors (clap's, with suggestions for
+//! misspelt commands and options) and user errors (unreadable files, parse errors with a
+//! caret, invalid scenarios) are rendered on stderr and exit with code 2; `--help` and
+//! `--version` exit with 0.
 
 mod args;
 mod cmd_experiment;
@@ -9,7 +12,11 @@ mod cmd_milp;
 mod cmd_risk;
 mod cmd_scenario;
 mod cmd_stl;
+mod output;
+mod progress;
 
+use args::{Cli, Command};
+use clap::{CommandFactory, Parser};
 use std::process::ExitCode;
 
 /// A failure to report: the rendered message and the exit code.
@@ -36,38 +43,33 @@ impl From<riskstl::Error> for CliError {
     }
 }
 
-const USAGE: &str = "usage: riskstl <command> [args]
-
-commands:
-  parse FORMULA                      NNF, len, predicates and variables as JSON
-  eval FORMULA --trace T.csv [--dt D] [--signal]
-  tighten FORMULA --system S.json --delta D [--measure M] [--saturate-after S]
-  risk FORMULA --runs R.json --measure M --delta D
-  milp solve FILE.mps [--time-limit S] [--gap G] [--lp-engine E] [--settings JSON]
-  milp export SCENARIO [--kind nominal|tightened] [--step T] [--out FILE.mps]
-  scenario show [NAME] | scenario check FILE|NAME
-  experiment paper|FILE.json [--runs N] [--seed S] [--out DIR] [--quiet]
-  simulate SCENARIO.json [--runs N] [--seed S] [--out DIR] [--quiet]   (same as experiment)
-
-FORMULA is the text itself or @path/to/file.stl";
-
-fn main() -> ExitCode {
-    let argv: Vec<String> = std::env::args().skip(1).collect();
-    let result = match argv.first().map(String::as_str) {
-        Some("parse") => cmd_stl::parse(&argv[1..]),
-        Some("eval") => cmd_stl::eval(&argv[1..]),
-        Some("tighten") => cmd_risk::tighten(&argv[1..]),
-        Some("risk") => cmd_risk::risk(&argv[1..]),
-        Some("milp") => cmd_milp::run(&argv[1..]),
-        Some("scenario") => cmd_scenario::run(&argv[1..]),
-        Some("experiment") | Some("simulate") => cmd_experiment::run(&argv[1..]),
-        Some("-h") | Some("--help") | Some("help") => {
-            println!("{USAGE}");
+fn run(command: &Command) -> Result<(), CliError> {
+    match command {
+        Command::Parse(args) => cmd_stl::parse(args),
+        Command::Eval(args) => cmd_stl::eval(args),
+        Command::Tighten(args) => cmd_risk::tighten(args),
+        Command::Risk(args) => cmd_risk::risk(args),
+        Command::Milp(command) => cmd_milp::run(command),
+        Command::Scenario(command) => cmd_scenario::run(command),
+        Command::Experiment(args) => cmd_experiment::run(args),
+        Command::Completions { shell } => {
+            let mut out = std::io::stdout().lock();
+            clap_complete::generate(*shell, &mut Cli::command(), "riskstl", &mut out);
             Ok(())
         }
-        _ => Err(CliError::user(USAGE)),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse_from(std::env::args_os()) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to stdout with exit 0, usage errors to stderr with 2.
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
     };
-    match result {
+    match run(&cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{}", e.message);
