@@ -76,7 +76,7 @@ pub struct FormulaArgs {
     #[arg(value_name = "FORMULA", allow_hyphen_values = true)]
     pub formula: String,
     /// Sampling period: interval bounds are in time units and must be multiples of it.
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, allow_negative_numbers = true)]
     pub dt: Option<f64>,
 }
 
@@ -111,22 +111,27 @@ pub struct TightenArgs {
     #[arg(long, value_name = "FILE.json")]
     pub system: PathBuf,
     /// Risk bound δ of predicates without a bound of their own.
-    #[arg(long, value_name = "DELTA", default_value_t = 0.1, value_parser = probability)]
+    #[arg(long, value_name = "DELTA", default_value_t = 0.1, value_parser = probability, allow_negative_numbers = true)]
     pub delta: f64,
     /// How margins are computed.
     #[arg(long, value_enum, default_value_t = TighteningMethod::DrVar)]
     pub measure: TighteningMethod,
     /// Stop growing the margins after this many seconds of prediction (the paper: 1).
-    #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
+    #[arg(long, value_name = "SECONDS", value_parser = non_negative, allow_negative_numbers = true)]
     pub saturate_after: Option<f64>,
     /// Time step of the formula's intervals (default: the system's).
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Seed of the empirical method's samples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Number of disturbance samples of the empirical method.
-    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(
+        long,
+        default_value_t = 10_000,
+        value_parser = clap::value_parser!(u64).range(1..),
+        allow_negative_numbers = true
+    )]
     pub samples: u64,
     /// Also print the tightened formula as a JSON AST (with its margin vectors), which
     /// `tighten` and `risk` read back.
@@ -191,10 +196,10 @@ pub struct RiskArgs {
     #[arg(long, value_enum, default_value_t = MeasureKind::Cvar)]
     pub measure: MeasureKind,
     /// Risk level δ of var, cvar, evar, dr-var and dr-cvar.
-    #[arg(long, value_name = "DELTA", value_parser = probability)]
+    #[arg(long, value_name = "DELTA", value_parser = probability, allow_negative_numbers = true)]
     pub delta: Option<f64>,
     /// Weight λ of mean-variance.
-    #[arg(long, value_name = "LAMBDA", value_parser = positive)]
+    #[arg(long, value_name = "LAMBDA", value_parser = positive, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
     /// The time step (index) at which the formula is evaluated.
     #[arg(long, value_name = "STEP", default_value_t = 0)]
@@ -218,10 +223,10 @@ pub struct MilpSolveArgs {
     #[arg(value_name = "FILE.mps")]
     pub file: PathBuf,
     /// Wall-clock limit of the solve.
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, allow_negative_numbers = true)]
     pub time_limit: Option<f64>,
     /// Relative optimality gap at which the search stops.
-    #[arg(long, value_name = "GAP", value_parser = non_negative)]
+    #[arg(long, value_name = "GAP", value_parser = non_negative, allow_negative_numbers = true)]
     pub gap: Option<f64>,
     /// The solver of the node relaxations.
     #[arg(long, value_enum)]
@@ -287,10 +292,15 @@ pub struct ExperimentArgs {
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Runs per controller (default: the scenario's `runs`).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(
+        long,
+        value_name = "N",
+        value_parser = clap::value_parser!(u64).range(1..),
+        allow_negative_numbers = true
+    )]
     pub runs: Option<u64>,
     /// Seed of the experiment (default: the scenario's `seed`).
-    #[arg(long, value_name = "SEED")]
+    #[arg(long, value_name = "SEED", allow_negative_numbers = true)]
     pub seed: Option<u64>,
 }
 
