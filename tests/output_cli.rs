@@ -153,11 +153,16 @@ fn a_bad_out_is_found_before_any_run() {
     std::fs::write(&file, "not a directory").expect("write");
     let taken = dir.join("taken");
     std::fs::create_dir_all(taken.join("results.json")).expect("a directory named results.json");
-    let cases = [
+    let mut cases = vec![
         (file.clone(), "exists and is not a directory"),
         (file.join("below"), "cannot create it"),
         (taken.clone(), "results.json exists and is not a file"),
     ];
+    // A directory nobody can create files in, root included (the tests may run as root,
+    // for whom permission bits are no obstacle).
+    if cfg!(target_os = "linux") {
+        cases.push((PathBuf::from("/proc"), "cannot write there"));
+    }
     for (out_dir, fragment) in cases {
         let started = std::time::Instant::now();
         let out = riskstl(&[
@@ -171,11 +176,8 @@ fn a_bad_out_is_found_before_any_run() {
         let secs = started.elapsed().as_secs_f64();
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{err}");
-        assert!(
-            err.contains(&format!("--out {}", out_dir.display())),
-            "{err}"
-        );
-        assert!(err.contains(fragment), "{err}");
+        let named = format!("--out {}", out_dir.display());
+        assert!(err.contains(&named) && err.contains(fragment), "{err}");
         assert!(out.stdout.is_empty());
         // 1000 runs of the paper preset take minutes; the check takes milliseconds.
         assert!(secs < 20.0, "{secs} s: the runs were started");
@@ -184,34 +186,7 @@ fn a_bad_out_is_found_before_any_run() {
         std::fs::read_to_string(&file).expect("kept"),
         "not a directory"
     );
-    let _ = std::fs::remove_dir_all(dir);
-}
-
-#[cfg(unix)]
-#[test]
-fn an_unwritable_directory_is_found_before_any_run() {
-    use std::os::unix::fs::PermissionsExt;
-    let dir = temp_dir("ro");
-    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o555)).expect("chmod");
-    // root ignores directory permissions: the check then has nothing to find
-    let writable = std::fs::File::create(dir.join("probe")).is_ok();
-    if !writable {
-        let out = riskstl(&[
-            "experiment",
-            "paper",
-            "--runs",
-            "1000",
-            "--out",
-            dir.to_str().expect("utf-8"),
-        ]);
-        assert_eq!(out.status.code(), Some(2));
-        assert!(
-            stderr(&out).contains("cannot write there"),
-            "{}",
-            stderr(&out)
-        );
-    }
-    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    assert!(!file.join("below").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
 

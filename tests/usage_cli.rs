@@ -281,51 +281,34 @@ fn flag_errors_name_the_flag_not_an_invalid_model() {
         assert!(!err.contains("invalid model"), "{all:?}: {err}");
     }
     // tighten, risk, experiment and export flags are checked the same way
-    let sys = "examples/system.json";
+    let tighten = |extra: &[&'static str]| {
+        [
+            &["tighten", "x >= 0", "--system", "examples/system.json"][..],
+            extra,
+        ]
+        .concat()
+    };
+    let risk = |extra: &[&'static str]| {
+        [
+            &["risk", "x >= 0", "--runs", "examples/runs.json"][..],
+            extra,
+        ]
+        .concat()
+    };
     for (args, fragment) in [
         (
-            vec!["tighten", "x >= 0", "--system", sys, "--delta", "0"],
+            tighten(&["--delta", "0"]),
             "'--delta <DELTA>': 0 is not in (0, 1]",
         ),
+        (tighten(&["--delta", "1.5"]), "1.5 is not in (0, 1]"),
+        (tighten(&["--samples", "0"]), "'--samples <SAMPLES>'"),
+        (tighten(&["--saturate-after", "-1"]), "-1 is negative"),
         (
-            vec!["tighten", "x >= 0", "--system", sys, "--delta", "1.5"],
-            "1.5 is not in (0, 1]",
-        ),
-        (
-            vec!["tighten", "x >= 0", "--system", sys, "--samples", "0"],
-            "'--samples <SAMPLES>'",
-        ),
-        (
-            vec![
-                "tighten",
-                "x >= 0",
-                "--system",
-                sys,
-                "--saturate-after",
-                "-1",
-            ],
-            "-1 is negative",
-        ),
-        (
-            vec![
-                "risk",
-                "x >= 0",
-                "--runs",
-                "examples/runs.json",
-                "--measure",
-                "var",
-            ],
+            risk(&["--measure", "var"]),
             "--measure var: --delta is required",
         ),
         (
-            vec![
-                "risk",
-                "x >= 0",
-                "--runs",
-                "examples/runs.json",
-                "--measure",
-                "mean-variance",
-            ],
+            risk(&["--measure", "mean-variance"]),
             "--lambda is required",
         ),
         (vec!["experiment", "paper", "--runs", "0"], "'--runs <N>'"),
