@@ -27,7 +27,7 @@ fn main() {
         1
     };
     let started = Instant::now();
-    let results = match run_experiment(&prepared, runs, &mut |_| true) {
+    let results = match run_experiment(&prepared.problem, runs, &mut |_| true) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("{e}");

@@ -13,8 +13,9 @@
 
 use riskstl::milp::encode::DisjunctionEncoding;
 use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpSolver, SolveStatus};
-use riskstl::mpc::{step_problem, ControllerKind};
+use riskstl::mpc::ControllerKind;
 use riskstl::scenario::preset;
+use riskstl::sim::step_problem;
 
 const NOMINAL: f64 = 13.064952136752135;
 const TIGHTENED: f64 = 20.894224705425877;
@@ -23,7 +24,7 @@ fn solve(kind: ControllerKind, enc: DisjunctionEncoding, engine: LpEngine) -> (f
     let mut sc = preset("paper").unwrap();
     sc.mpc.encoding = enc;
     let prepared = sc.prepare().unwrap();
-    let milp = step_problem(&prepared, kind, 0).unwrap();
+    let milp = step_problem(&prepared.problem, kind, 0).unwrap();
     let settings = BnbSettings {
         lp_engine: engine,
         ..BnbSettings::default()

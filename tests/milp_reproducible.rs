@@ -9,8 +9,9 @@
 //! node order. A deliberate change of the search must update the pin.
 
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver};
-use riskstl::mpc::{step_problem, ControllerKind};
+use riskstl::mpc::ControllerKind;
 use riskstl::scenario::preset;
+use riskstl::sim::step_problem;
 
 fn fnv(h: &mut u64, bytes: impl IntoIterator<Item = u8>) {
     for b in bytes {
@@ -31,7 +32,7 @@ fn paper_step_solves_are_pinned() {
     let mut h = 0xcbf29ce484222325u64;
     for kind in [ControllerKind::Nominal, ControllerKind::Tightened] {
         for t in 0..4 {
-            let m = step_problem(&prepared, kind, t).unwrap();
+            let m = step_problem(&prepared.problem, kind, t).unwrap();
             let s = solver.solve(&m.problem, None).unwrap();
             let counts = [
                 s.nodes,

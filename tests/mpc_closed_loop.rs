@@ -1,10 +1,10 @@
 //! Closed-loop behaviour of the MPC on the presets.
 use nalgebra::DVector;
-use riskstl::mpc::{step_problem, ControllerKind};
-use riskstl::scenario::{preset, Prepared};
-use riskstl::sim::{run_closed_loop, RunResult};
+use riskstl::mpc::ControllerKind;
+use riskstl::scenario::preset;
+use riskstl::sim::{run_closed_loop, step_problem, ClosedLoopProblem, RunResult};
 
-fn prepared(name: &str, noise: bool) -> Prepared {
+fn prepared(name: &str, noise: bool) -> ClosedLoopProblem {
     let mut s = preset(name).expect("preset");
     if !noise {
         s.disturbance = None;
@@ -12,7 +12,7 @@ fn prepared(name: &str, noise: bool) -> Prepared {
         // the noisy tests check bookkeeping, not plan quality: keep them fast
         s.solver.node_limit = 8;
     }
-    s.prepare().expect("preset validates")
+    s.prepare().expect("preset validates").problem
 }
 
 fn inputs(r: &RunResult) -> Vec<Vec<f64>> {
@@ -22,10 +22,10 @@ fn inputs(r: &RunResult) -> Vec<Vec<f64>> {
 #[test]
 fn reach_avoid_without_noise_satisfies_its_spec() {
     let p = prepared("reach-avoid", false);
-    let r = run_closed_loop(&p, ControllerKind::Nominal, 0);
-    assert_eq!(r.steps.len(), p.steps);
-    assert_eq!(r.states.len(), p.steps + 1);
-    assert_eq!(r.fine_states.len(), p.ratio * p.steps + 1);
+    let r = run_closed_loop(&p, ControllerKind::Nominal, 0).expect("runs");
+    assert_eq!(r.steps.len(), p.mpc.steps);
+    assert_eq!(r.states.len(), p.mpc.steps + 1);
+    assert_eq!(r.fine_states.len(), p.ratio * p.mpc.steps + 1);
     assert_eq!(r.fallbacks, 0, "{:?}", r.steps);
     assert!(r.satisfied, "robustness {}", r.robustness);
     assert!(r.robustness >= -1e-6);
@@ -53,8 +53,8 @@ fn reach_avoid_without_noise_satisfies_its_spec() {
 fn without_noise_the_tightened_controller_is_the_nominal_one() {
     // no disturbance: every margin is zero, so both controllers plan identically
     let p = prepared("reach-avoid", false);
-    let a = run_closed_loop(&p, ControllerKind::Nominal, 0);
-    let b = run_closed_loop(&p, ControllerKind::Tightened, 0);
+    let a = run_closed_loop(&p, ControllerKind::Nominal, 0).expect("runs");
+    let b = run_closed_loop(&p, ControllerKind::Tightened, 0).expect("runs");
     assert_eq!(a.states, b.states);
 }
 
@@ -63,7 +63,7 @@ fn the_realised_trajectory_follows_the_model_with_inputs_held() {
     // reconstruct the disturbance from the trajectory: w = x+ - A x - B u, for each of
     // the two model steps of a control period; with no noise it is zero
     let p = prepared("reach-avoid", false);
-    let r = run_closed_loop(&p, ControllerKind::Nominal, 0);
+    let r = run_closed_loop(&p, ControllerKind::Nominal, 0).expect("runs");
     for (k, pair) in r.fine_states.windows(2).enumerate() {
         let u = DVector::from_vec(r.steps[k / p.ratio].input.clone());
         let x = DVector::from_vec(pair[0].clone());
@@ -91,8 +91,8 @@ fn both_controllers_see_the_same_disturbance_sequence() {
             })
             .collect()
     };
-    let a = noise(&run_closed_loop(&p, ControllerKind::Nominal, 3));
-    let b = noise(&run_closed_loop(&p, ControllerKind::Tightened, 3));
+    let a = noise(&run_closed_loop(&p, ControllerKind::Nominal, 3).expect("runs"));
+    let b = noise(&run_closed_loop(&p, ControllerKind::Tightened, 3).expect("runs"));
     assert_eq!(a.len(), 30);
     for (wa, wb) in a.iter().zip(&b) {
         for (x, y) in wa.iter().zip(wb) {
@@ -105,7 +105,7 @@ fn both_controllers_see_the_same_disturbance_sequence() {
         a.iter().any(|w| w[2].abs() > 1e-6),
         "velocity noise is present"
     );
-    let c = noise(&run_closed_loop(&p, ControllerKind::Nominal, 4));
+    let c = noise(&run_closed_loop(&p, ControllerKind::Nominal, 4).expect("runs"));
     assert!(
         a.iter().zip(&c).any(|(x, y)| (x[2] - y[2]).abs() > 1e-9),
         "runs differ"
@@ -115,8 +115,8 @@ fn both_controllers_see_the_same_disturbance_sequence() {
 #[test]
 fn same_seed_same_run() {
     let p = prepared("paper", true);
-    let a = run_closed_loop(&p, ControllerKind::Tightened, 1);
-    let b = run_closed_loop(&p, ControllerKind::Tightened, 1);
+    let a = run_closed_loop(&p, ControllerKind::Tightened, 1).expect("runs");
+    let b = run_closed_loop(&p, ControllerKind::Tightened, 1).expect("runs");
     assert_eq!(a.states, b.states);
     assert_eq!(inputs(&a), inputs(&b));
     assert_eq!((a.satisfied, a.fallbacks), (b.satisfied, b.fallbacks));
@@ -127,7 +127,7 @@ fn step_problem_fixes_the_past_and_is_out_of_range_past_the_end() {
     let p = prepared("paper", true);
     let m = step_problem(&p, ControllerKind::Tightened, 2).expect("step 2 problem");
     assert_eq!(m.t0, 2);
-    assert_eq!(m.state_vars.len(), p.steps + 1);
-    assert_eq!(m.input_vars.len(), p.steps - 2);
-    assert!(step_problem(&p, ControllerKind::Nominal, p.steps).is_err());
+    assert_eq!(m.state_vars.len(), p.mpc.steps + 1);
+    assert_eq!(m.input_vars.len(), p.mpc.steps - 2);
+    assert!(step_problem(&p, ControllerKind::Nominal, p.mpc.steps).is_err());
 }

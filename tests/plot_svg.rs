@@ -1,8 +1,7 @@
 //! SVG figures: regions read off the predicates, and the structure of Fig. 1.
-use riskstl::mpc::ControllerKind;
 use riskstl::plot::{experiment_svg, histogram, regions, robustness_histogram_svg, RegionKind};
 use riskstl::scenario::{preset, Prepared};
-use riskstl::sim::{aggregate, run_monte_carlo, ExperimentResults};
+use riskstl::sim::{run_experiment, ExperimentResults};
 
 fn prepared(name: &str) -> Prepared {
     preset(name).expect("preset").prepare().expect("valid")
@@ -43,16 +42,7 @@ fn histogram_counts_by_hand() {
 }
 
 fn results(p: &Prepared, runs: usize) -> ExperimentResults {
-    let nominal_runs =
-        run_monte_carlo(p, ControllerKind::Nominal, 0..runs, &mut |_| true).expect("runs");
-    let tightened_runs =
-        run_monte_carlo(p, ControllerKind::Tightened, 0..runs, &mut |_| true).expect("runs");
-    ExperimentResults {
-        nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs),
-        tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs),
-        nominal_runs,
-        tightened_runs,
-    }
+    run_experiment(&p.problem, runs, &mut |_| true).expect("runs")
 }
 
 fn count(svg: &str, tag: &str) -> usize {

@@ -57,20 +57,30 @@ fn matrix_scenario_builds_the_given_model() {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scenarios/valid/matrices.json");
     let p = read(&path).expect("reads").prepare().expect("valid");
-    assert_eq!(p.system.variables, ["p", "v"]);
-    assert_eq!(p.system.inputs, ["a"]);
+    assert_eq!(p.problem.system.variables, ["p", "v"]);
+    assert_eq!(p.problem.system.inputs, ["a"]);
     // over 0.2 s: A^2 = [[1, 0.2], [0, 1]], B + A B = [0.005 + 0.005 + 0.01, 0.2]
-    let (a, b) = (p.control_system.a_at(0), p.control_system.b_at(0));
+    let (a, b) = (p.problem.mpc.system.a_at(0), p.problem.mpc.system.b_at(0));
     assert!((a[(0, 1)] - 0.2).abs() < 1e-15 && (b[(0, 0)] - 0.02).abs() < 1e-15);
     assert!((b[(1, 0)] - 0.2).abs() < 1e-15);
     // risk bounds: annotations kept (no definitions entry), default for nothing else
-    let reach = p.checks.iter().find(|c| c.name == "reach").expect("reach");
-    let cap = p.checks.iter().find(|c| c.name == "cap").expect("cap");
+    let reach = p
+        .problem
+        .checks
+        .iter()
+        .find(|c| c.name == "reach")
+        .expect("reach");
+    let cap = p
+        .problem
+        .checks
+        .iter()
+        .find(|c| c.name == "cap")
+        .expect("cap");
     assert_eq!((reach.delta, cap.delta), (0.2, 0.1));
     // partial solver settings: the given node limit, the library default elsewhere
-    assert_eq!(p.solver.node_limit, 2000);
+    assert_eq!(p.problem.mpc.solver.node_limit, 2000);
     assert_eq!(
-        p.solver.time_limit,
+        p.problem.mpc.solver.time_limit,
         riskstl::milp::BnbSettings::default().time_limit
     );
 }

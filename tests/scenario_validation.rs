@@ -135,6 +135,12 @@ fn formula_and_risk_bound_errors_name_their_field() {
     let mut s = paper();
     s.risk_bounds.default = Some(0.0);
     assert_eq!(field_of(&s), "risk_bounds.default");
+    // a named temporal definition is reported by every run
+    let mut s = paper();
+    s.formula = s.formula.replace("safety & goal", "safety & early & goal");
+    s.formula = format!("let early = F[0,3] x1 >= -5;\n{}", s.formula);
+    let p = s.prepare().expect("early definition");
+    assert!(p.problem.subformulas.iter().any(|d| d.name == "early"));
 }
 
 #[test]
@@ -152,8 +158,11 @@ fn presets_round_trip_through_json_and_validate() {
         let back = Scenario::from_json(&s.to_json().expect("json")).expect("reads back");
         assert_eq!(back, s);
         let p = s.prepare().unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(p.steps > 0);
-        assert!(!p.checks.is_empty(), "{name} has risk-bounded parts");
+        assert!(p.problem.mpc.steps > 0);
+        assert!(
+            !p.problem.checks.is_empty(),
+            "{name} has risk-bounded parts"
+        );
     }
 }
 
@@ -161,39 +170,42 @@ fn presets_round_trip_through_json_and_validate() {
 fn paper_preset_matches_the_issue() {
     let p = paper().prepare().expect("paper validates");
     // len φ = 3 s / 0.2 s; two model steps per control step
-    assert_eq!((p.steps, p.ratio), (15, 2));
+    assert_eq!((p.problem.mpc.steps, p.problem.ratio), (15, 2));
     assert_eq!(
-        p.system.variables,
+        p.problem.system.variables,
         ["x1", "y1", "vx1", "vy1", "x2", "y2", "vx2", "vy2"]
     );
-    assert_eq!(p.x0, [-1.5, -0.25, 0.0, 0.0, -2.0, -1.0, 0.0, 0.0]);
+    assert_eq!(p.problem.x0, [-1.5, -0.25, 0.0, 0.0, -2.0, -1.0, 0.0, 0.0]);
     // control model of the double integrator over 0.2 s: x+ = x + 0.2 v + 0.02 a
-    let a = p.control_system.a_at(0);
-    let b = p.control_system.b_at(0);
+    let a = p.problem.mpc.system.a_at(0);
+    let b = p.problem.mpc.system.b_at(0);
     assert!((a[(0, 2)] - 0.2).abs() < 1e-15 && (b[(0, 0)] - 0.02).abs() < 1e-15);
     assert!((b[(2, 0)] - 0.2).abs() < 1e-15);
     // aggregated noise over 0.2 s: velocity variance 2 × 0.005, position 0.1² × 0.005
-    let d = p.control_disturbance.as_ref().expect("noise");
+    let d = p.problem.mpc.disturbance.as_ref().expect("noise");
     assert!((d.cov[(2, 2)] - 0.01).abs() < 1e-15);
     assert!((d.cov[(0, 0)] - 0.00005).abs() < 1e-15);
     assert!((d.cov[(0, 2)] - 0.0005).abs() < 1e-15);
     assert_eq!(d.cov[(1, 1)], d.cov[(0, 0)]);
     // saturation after 1 s = 5 control steps
-    assert_eq!(p.tightening.saturate_after_steps, Some(5));
+    assert_eq!(p.problem.mpc.tightening.saturate_after_steps, Some(5));
     // risk bounds: obstacle 0.1 per step, goal 0.5 per run, formation 0.5 per step
     let avoid = p
+        .problem
         .checks
         .iter()
         .find(|c| c.name == "avoid1")
         .expect("avoid1 checked");
     assert_eq!((avoid.delta, avoid.units.len()), (0.1, 16));
     let reach = p
+        .problem
         .checks
         .iter()
         .find(|c| c.name == "reach")
         .expect("reach checked");
     assert_eq!((reach.delta, reach.units.len()), (0.5, 1));
     let form = p
+        .problem
         .checks
         .iter()
         .find(|c| c.name == "formation")

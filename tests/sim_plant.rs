@@ -1,21 +1,21 @@
 //! The simulated plant: input held over the control period, noise at every model step.
 use nalgebra::DVector;
-use riskstl::scenario::{preset, Prepared};
-use riskstl::sim::Plant;
+use riskstl::scenario::preset;
+use riskstl::sim::{ClosedLoopProblem, Plant, SimError};
 
-fn prepared(name: &str, noise: bool) -> Prepared {
+fn prepared(name: &str, noise: bool) -> ClosedLoopProblem {
     let mut s = preset(name).expect("preset");
     if !noise {
         s.disturbance = None;
     }
-    s.prepare().expect("valid")
+    s.prepare().expect("valid").problem
 }
 
 /// `w_k = x_{k+1} - A x_k - B u` for every model step of a run with constant input `u`.
-fn noise_of(p: &Prepared, run: usize, u: &[f64]) -> Vec<Vec<f64>> {
-    let mut plant = Plant::new(p, run);
-    for _ in 0..p.steps {
-        plant.advance(u);
+fn noise_of(p: &ClosedLoopProblem, run: usize, u: &[f64]) -> Vec<Vec<f64>> {
+    let mut plant = Plant::new(p, run).expect("plant");
+    for _ in 0..p.mpc.steps {
+        plant.advance(u).expect("input");
     }
     let u = DVector::from_vec(u.to_vec());
     plant
@@ -35,8 +35,8 @@ fn noise_of(p: &Prepared, run: usize, u: &[f64]) -> Vec<Vec<f64>> {
 fn input_is_held_over_the_control_period() {
     // double integrator from rest with a = (1, -2) for 0.2 s: p = a t²/2, v = a t
     let p = prepared("reach-avoid", false);
-    let mut plant = Plant::new(&p, 0);
-    let x = plant.advance(&[1.0, -2.0]);
+    let mut plant = Plant::new(&p, 0).expect("plant");
+    let x = plant.advance(&[1.0, -2.0]).expect("input");
     let expect = [0.02, 1.5 - 0.04, 0.2, -0.4];
     for (a, b) in x.iter().zip(expect) {
         assert!((a - b).abs() < 1e-12, "{x:?}");
@@ -92,4 +92,39 @@ fn noise_depends_only_on_the_run_index() {
         }
     }
     assert_ne!(a, noise_of(&p, 6, &[0.0; 4]));
+}
+
+#[test]
+fn an_input_of_the_wrong_length_is_an_error_not_padded() {
+    let p = prepared("reach-avoid", false);
+    let mut plant = Plant::new(&p, 0).expect("plant");
+    for u in [&[1.0][..], &[1.0, 2.0, 3.0], &[]] {
+        match plant.advance(u) {
+            Err(SimError::Dimension {
+                expected, found, ..
+            }) => assert_eq!((expected, found), (2, u.len())),
+            other => panic!("{u:?}: expected a dimension error, got {other:?}"),
+        }
+    }
+    // nothing was simulated by the rejected calls
+    assert_eq!(plant.fine_states.len(), 1);
+}
+
+#[test]
+fn a_disturbance_that_cannot_be_sampled_is_an_error_not_zero_noise() {
+    let mut p = prepared("reach-avoid", true);
+    // a covariance with a negative eigenvalue has no square root to sample with
+    let d = p.disturbance.as_mut().expect("noise");
+    d.cov[(2, 2)] = -1.0;
+    assert!(matches!(Plant::new(&p, 0), Err(SimError::Disturbance(_))));
+    let mut p = prepared("reach-avoid", true);
+    p.x0.pop();
+    assert!(matches!(
+        Plant::new(&p, 0),
+        Err(SimError::Dimension {
+            expected: 4,
+            found: 3,
+            ..
+        })
+    ));
 }

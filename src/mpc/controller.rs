@@ -1,13 +1,11 @@
 //! [`MpcController`]: one solve per control step, warm start, fallback.
 
-use super::problem::{build_relaxed_problem, build_step_problem, plan_end};
+use super::problem::{build_relaxed_problem, build_step_problem, MpcProblem};
 use super::ControllerKind;
 use crate::milp::encode::StlMilp;
-use crate::milp::{BranchAndBound, MilpSolver, SolveStatus};
-use crate::scenario::Prepared;
+use crate::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 /// Rows of states or inputs, one per step.
 type States = Vec<Vec<f64>>;
@@ -101,42 +99,27 @@ impl Attempt {
     }
 }
 
-/// The first control step, solved once per controller type and shared by all runs, may
-/// explore this many times `node_limit` nodes (there is no previous plan to start from).
-pub const FIRST_STEP_NODE_FACTOR: usize = 10;
-
-/// The outcome of the first control step per controller type, shared by all runs of a
-/// [`Prepared`] problem (the first step sees the same known initial state in every run).
-#[derive(Debug, Default)]
-pub struct FirstStepCache {
-    nominal: OnceLock<(StepRecord, Option<Plan>)>,
-    tightened: OnceLock<(StepRecord, Option<Plan>)>,
-}
-
-impl FirstStepCache {
-    fn slot(&self, kind: ControllerKind) -> &OnceLock<(StepRecord, Option<Plan>)> {
-        match kind {
-            ControllerKind::Nominal => &self.nominal,
-            ControllerKind::Tightened => &self.tightened,
-        }
-    }
-}
-
 /// The receding-horizon controller of one run.
 pub struct MpcController<'a> {
-    prepared: &'a Prepared,
+    problem: &'a MpcProblem,
     kind: ControllerKind,
     solver: BranchAndBound,
     plan: Option<Plan>,
 }
 
 impl<'a> MpcController<'a> {
-    /// A controller of the given kind.
-    pub fn new(prepared: &'a Prepared, kind: ControllerKind) -> Self {
+    /// A controller of the given kind with the problem's solver settings.
+    pub fn new(problem: &'a MpcProblem, kind: ControllerKind) -> Self {
+        Self::with_solver(problem, kind, problem.solver.clone())
+    }
+
+    /// A controller of the given kind with other solver settings (e.g. a larger node
+    /// limit for a solve whose outcome many runs share).
+    pub fn with_solver(problem: &'a MpcProblem, kind: ControllerKind, solver: BnbSettings) -> Self {
         MpcController {
-            prepared,
+            problem,
             kind,
-            solver: BranchAndBound::new(prepared.solver.clone()),
+            solver: BranchAndBound::new(solver),
             plan: None,
         }
     }
@@ -146,34 +129,17 @@ impl<'a> MpcController<'a> {
         self.plan.as_ref()
     }
 
+    /// Continue from a plan made elsewhere: the next step is warm-started from it and
+    /// falls back to it as if this controller had made it (used when the outcome of a
+    /// step is shared between runs).
+    pub fn resume(&mut self, plan: Option<Plan>) {
+        self.plan = plan;
+    }
+
     /// Plan at step `t` from the observed states `past` (`past.len() == t + 1`) and
     /// return the record with the input to apply. Never fails: see the module docs.
     pub fn step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
-        let prepared: &'a Prepared = self.prepared;
-        if t == 0 && past.len() == 1 && past[0] == prepared.x0 {
-            let mut computed = false;
-            let (mut record, plan) = prepared
-                .first_step
-                .slot(self.kind)
-                .get_or_init(|| {
-                    computed = true;
-                    // solved once for all runs: afford a larger search
-                    let normal = self.solver.settings.node_limit;
-                    self.solver.settings.node_limit = normal.saturating_mul(FIRST_STEP_NODE_FACTOR);
-                    let record = self.plan_step(t, past);
-                    self.solver.settings.node_limit = normal;
-                    (record, self.plan.clone())
-                })
-                .clone();
-            self.plan = plan;
-            record.reused = !computed;
-            return record;
-        }
-        self.plan_step(t, past)
-    }
-
-    fn plan_step(&mut self, t: usize, past: &[Vec<f64>]) -> StepRecord {
-        let first = match build_step_problem(self.prepared, self.kind, t, past) {
+        let first = match build_step_problem(self.problem, self.kind, t, past) {
             Ok(milp) => self.solve(&milp, t, past),
             Err(e) => Attempt::failed(None, Some(e.to_string())),
         };
@@ -181,7 +147,7 @@ impl<'a> MpcController<'a> {
             Attempt::Planned(record) => return record,
             Attempt::Failed(f) => f,
         };
-        let relaxed = match build_relaxed_problem(self.prepared, self.kind, t, past) {
+        let relaxed = match build_relaxed_problem(self.problem, self.kind, t, past) {
             Ok(Some(milp)) => Some(self.solve(&milp, t, past)),
             _ => None,
         };
@@ -234,7 +200,7 @@ impl<'a> MpcController<'a> {
     }
 
     fn fallback(&self, t: usize, failure: Failure) -> StepRecord {
-        let m = self.prepared.system.n_inputs();
+        let m = self.problem.system.n_inputs();
         let from_plan = self
             .plan
             .as_ref()
@@ -259,7 +225,7 @@ impl<'a> MpcController<'a> {
 
     /// Clip an input to the input box (solutions may exceed it by the solver tolerance).
     fn clamp(&self, mut u: Vec<f64>) -> Vec<f64> {
-        for (v, &(lo, hi)) in u.iter_mut().zip(&self.prepared.control_system.input_bounds) {
+        for (v, &(lo, hi)) in u.iter_mut().zip(&self.problem.system.input_bounds) {
             *v = v.clamp(lo, hi);
         }
         u
@@ -269,9 +235,9 @@ impl<'a> MpcController<'a> {
     /// re-simulated on the control model from the observed state.
     fn shifted_plan(&self, t: usize, past: &[Vec<f64>]) -> Option<(States, States)> {
         let plan = self.plan.as_ref()?;
-        let p = self.prepared;
-        let end = plan_end(p, t);
-        let m = p.control_system.n_inputs();
+        let p = self.problem;
+        let end = p.plan_end(t);
+        let m = p.system.n_inputs();
         let k0 = t.checked_sub(plan.t0)?;
         let inputs: Vec<Vec<f64>> = (0..end.saturating_sub(t))
             .map(|k| {
@@ -286,7 +252,7 @@ impl<'a> MpcController<'a> {
         let zero = DVector::zeros(x.len());
         for (k, u) in inputs.iter().enumerate() {
             x = p
-                .control_system
+                .system
                 .step(t + k, &x, &DVector::from_vec(u.clone()), &zero);
             states.push(x.iter().copied().collect());
         }

@@ -14,12 +14,14 @@
 //! Every predicate at a future step is backed off by [`BACK_OFF`] (1e-4) so that solver
 //! tolerances never leave a planned state on the wrong side of a boundary.
 //!
-//! Each solve is warm-started from the previous plan shifted by one step (its inputs
-//! re-simulated from the observed state). The first step has no previous plan, but it is
-//! the same in every run (the known initial state): it is solved once per controller
-//! type with [`FIRST_STEP_NODE_FACTOR`] times the node limit and shared by all runs. A step without a usable plan (infeasible,
-//! stopped at a limit without an incumbent, numerical trouble, or a problem that cannot
-//! be built) falls back, in this order, to
+//! The controller's whole input is an [`MpcProblem`] (control model, formula, cost,
+//! encoder, tightening and solver settings, steps); it knows nothing of scenarios or of
+//! the simulated plant. Each solve is warm-started from the previous plan shifted by one
+//! step (its inputs re-simulated from the observed state); a plan made elsewhere can be
+//! adopted with [`MpcController::resume`] (the Monte Carlo runner in `sim` solves the
+//! first step, identical in every run, once and shares it). A step without a usable plan
+//! (infeasible, stopped at a limit without an incumbent, numerical trouble, or a problem
+//! that cannot be built) falls back, in this order, to
 //! 1. the problem with the observed past violations of the required safety parts
 //!    forgiven ([`relax_past`]: once the noise has pushed a fixed past state into the
 //!    obstacle, the rest of the specification is still pursued);
@@ -32,8 +34,8 @@ pub mod controller;
 pub mod problem;
 pub mod relax;
 
-pub use controller::{Fallback, MpcController, Plan, StepRecord, FIRST_STEP_NODE_FACTOR};
-pub use problem::{build_relaxed_problem, build_step_problem, step_problem, BACK_OFF};
+pub use controller::{Fallback, MpcController, Plan, StepRecord};
+pub use problem::{build_relaxed_problem, build_step_problem, MpcProblem, BACK_OFF};
 pub use relax::relax_past;
 
 use serde::{Deserialize, Serialize};

@@ -1,17 +1,12 @@
-//! The MILP of one control step.
+//! [`MpcProblem`]: what the controller plans with, and the MILP of one control step.
 
 use super::relax::relax_past;
 use super::{ControllerKind, MpcError};
-use crate::milp::encode::{encode, HorizonProblem, StlMilp};
-use crate::risk::tighten;
-use crate::scenario::Prepared;
-use crate::sim::closed_loop::simulate;
-use crate::stl::{Formula, Predicate};
-
-/// Last step of the plan made at control step `t`.
-pub fn plan_end(p: &Prepared, t: usize) -> usize {
-    p.steps.max(t + p.plan_steps.unwrap_or(0))
-}
+use crate::milp::encode::{encode, EncodeSettings, HorizonProblem, StlCost, StlMilp};
+use crate::milp::BnbSettings;
+use crate::risk::{tighten, Tightened, TighteningSettings};
+use crate::stl::Formula;
+use crate::system::{Disturbance, LinearSystem};
 
 /// Numerical back-off of every predicate at future steps: the plan keeps
 /// `α(x_τ) − margin(τ) ≥ BACK_OFF` (π) or `≤ −BACK_OFF` (¬π) for τ > t, so that solver
@@ -20,27 +15,71 @@ pub fn plan_end(p: &Prepared, t: usize) -> usize {
 /// every later problem infeasible.
 pub const BACK_OFF: f64 = 1e-4;
 
+/// The receding-horizon control problem of eq. mpc_prob: the control model, the
+/// specification, the objective and the solver settings, all in control steps.
+///
+/// `scenario::Scenario::prepare` builds one from a scenario file; the fields are the
+/// controller's whole input, so a new controller needs nothing else.
+#[derive(Clone, Debug)]
+pub struct MpcProblem {
+    /// The control model: the system over one control period with the input held.
+    pub system: LinearSystem,
+    /// Its disturbance aggregated over one control period (`None`: deterministic; the
+    /// tightened controller then plans as the nominal one).
+    pub disturbance: Option<Disturbance>,
+    /// The specification in negation normal form, risk bounds δ on its predicates, in
+    /// the variables of [`MpcProblem::system`].
+    pub formula: Formula,
+    /// `len(φ)` in control steps: a run has this many control steps (solves).
+    pub steps: usize,
+    /// Additional plan length in control steps beyond the current step (`None`: plans
+    /// end at `len(φ)`, a shrinking horizon).
+    pub plan_steps: Option<usize>,
+    /// The objective.
+    pub cost: StlCost,
+    /// Encoder settings.
+    pub encode: EncodeSettings,
+    /// Tightening settings of the Type 2 controller (Lemma 1 margins).
+    pub tightening: TighteningSettings,
+    /// Branch-and-bound limits of each solve.
+    pub solver: BnbSettings,
+}
+
+impl MpcProblem {
+    /// Last step of the plan made at control step `t`.
+    pub fn plan_end(&self, t: usize) -> usize {
+        self.steps.max(t + self.plan_steps.unwrap_or(0))
+    }
+
+    /// The risk-tightened formula and its margins for the control model started at
+    /// control step `t0`, as the Type 2 controller uses them (`None` without a
+    /// disturbance: nothing to tighten).
+    ///
+    /// # Errors
+    /// What [`tighten`] reports.
+    pub fn tightened(&self, t0: usize) -> Result<Option<Tightened>, MpcError> {
+        match &self.disturbance {
+            None => Ok(None),
+            Some(d) => Ok(Some(tighten(
+                &self.formula,
+                &self.system,
+                d,
+                &self.tightening,
+                t0,
+            )?)),
+        }
+    }
+}
+
+/// Every predicate moved [`BACK_OFF`] towards its safe side at the steps after `t`.
 fn back_off(formula: &Formula, t: usize) -> Formula {
     let mut f = formula.clone();
-    let shift = |p: &mut Predicate, sign: f64| {
+    for (p, negated) in f.predicates_mut() {
+        let sign = if negated { -1.0 } else { 1.0 };
         let n = p.margin.len().max(t + 2);
         p.margin = (0..n)
             .map(|k| p.margin_at(k) + if k > t { sign * BACK_OFF } else { 0.0 })
             .collect();
-    };
-    let mut stack = vec![&mut f];
-    while let Some(g) = stack.pop() {
-        match g {
-            Formula::Pred(p) => shift(p, 1.0),
-            Formula::NotPred(p) => shift(p, -1.0),
-            Formula::True | Formula::False => {}
-            Formula::Not(h) | Formula::Eventually(_, h) | Formula::Always(_, h) => stack.push(h),
-            Formula::And(cs) | Formula::Or(cs) => stack.extend(cs.iter_mut()),
-            Formula::Implies(a, b) | Formula::Until(_, a, b) | Formula::Release(_, a, b) => {
-                stack.push(a);
-                stack.push(b);
-            }
-        }
     }
     f
 }
@@ -50,7 +89,7 @@ fn back_off(formula: &Formula, t: usize) -> Formula {
 /// # Errors
 /// [`MpcError::Risk`] from the tightening or [`MpcError::Milp`] from the encoder.
 pub fn build_step_problem(
-    p: &Prepared,
+    p: &MpcProblem,
     kind: ControllerKind,
     t: usize,
     past: &[Vec<f64>],
@@ -67,7 +106,7 @@ pub fn build_step_problem(
 /// # Errors
 /// As [`build_step_problem`].
 pub fn build_relaxed_problem(
-    p: &Prepared,
+    p: &MpcProblem,
     kind: ControllerKind,
     t: usize,
     past: &[Vec<f64>],
@@ -76,60 +115,37 @@ pub fn build_relaxed_problem(
 }
 
 fn build(
-    p: &Prepared,
+    p: &MpcProblem,
     kind: ControllerKind,
     t: usize,
     past: &[Vec<f64>],
     relaxed: bool,
 ) -> Result<Option<StlMilp>, MpcError> {
-    let tightened;
-    let mut offset = None;
-    let formula = match (kind, &p.control_disturbance) {
-        (ControllerKind::Tightened, Some(d)) => {
-            tightened = tighten(&p.formula, &p.control_system, d, &p.tightening, t)?;
-            if d.mean.iter().any(|&m| m != 0.0) {
-                offset = Some(d.mean.as_slice());
-            }
-            &tightened.formula
-        }
-        _ => &p.formula,
+    let tightened = match kind {
+        ControllerKind::Tightened => p.tightened(t)?,
+        ControllerKind::Nominal => None,
     };
+    // a disturbance with a mean shifts the predicted mean trajectory
+    let offset = match (&tightened, &p.disturbance) {
+        (Some(_), Some(d)) if d.mean.iter().any(|&m| m != 0.0) => Some(d.mean.as_slice()),
+        _ => None,
+    };
+    let formula = tightened.as_ref().map_or(&p.formula, |t| &t.formula);
     let backed_off = back_off(formula, t);
-    let formula = &backed_off;
-    let forgiven;
     let formula = if relaxed {
-        match relax_past(formula, past, &p.system.variables) {
-            Some(f) => {
-                forgiven = f;
-                &forgiven
-            }
+        match relax_past(&backed_off, past, &p.system.variables) {
+            Some(f) => f,
             None => return Ok(None),
         }
     } else {
-        formula
+        backed_off
     };
     let hp = HorizonProblem {
-        formula,
-        system: &p.control_system,
+        formula: &formula,
+        system: &p.system,
         past,
-        horizon: plan_end(p, t),
+        horizon: p.plan_end(t),
         offset,
     };
     Ok(Some(encode(&hp, &p.cost, &p.encode)?))
-}
-
-/// The MILP of control step `t` of run 0 (the closed loop of run 0 is simulated up to
-/// step `t` to obtain the observed past), e.g. for `riskstl milp export`.
-///
-/// # Errors
-/// [`MpcError::StepOutOfRange`] for `t >= len φ`, else as [`build_step_problem`].
-pub fn step_problem(p: &Prepared, kind: ControllerKind, t: usize) -> Result<StlMilp, MpcError> {
-    if t >= p.steps {
-        return Err(MpcError::StepOutOfRange {
-            step: t,
-            steps: p.steps,
-        });
-    }
-    let run = simulate(p, kind, 0, t);
-    build_step_problem(p, kind, t, &run.states)
 }

@@ -10,8 +10,6 @@
 //! other step and every other part (◇, U, R) is untouched. The formula is in negation
 //! normal form, so its state formulas are ∧/∨ trees of π and ¬π.
 
-use crate::scenario::prepare::map_predicates;
-use crate::sim::violations::is_state_formula;
 use crate::stl::{satisfied, Formula, Predicate, Trace};
 
 /// Set the margin in force at step `tau` to `value`, leaving every other step as it was.
@@ -22,20 +20,12 @@ fn set_margin_at(p: &mut Predicate, tau: usize, value: f64) {
     p.margin = m;
 }
 
+/// Make every predicate of the state formula `f` hold at step `tau` with value +1 for π
+/// (`margin = α(x) − 1`) and −1 for ¬π (`margin = α(x) + 1`).
 fn force_true(f: &mut Formula, tau: usize, x: &[f64]) {
-    let shift_pred = |p: &mut Predicate| {
+    for (p, negated) in f.predicates_mut() {
         let a = p.alpha(x);
-        set_margin_at(p, tau, a - 1.0);
-    };
-    let shift_not = |p: &mut Predicate| {
-        let a = p.alpha(x);
-        set_margin_at(p, tau, a + 1.0);
-    };
-    match f {
-        Formula::Pred(p) => shift_pred(p),
-        Formula::NotPred(p) => shift_not(p),
-        Formula::And(cs) | Formula::Or(cs) => cs.iter_mut().for_each(|c| force_true(c, tau, x)),
-        _ => map_predicates(f, &shift_pred),
+        set_margin_at(p, tau, if negated { a + 1.0 } else { a - 1.0 });
     }
 }
 
@@ -50,7 +40,7 @@ fn relax(f: &mut Formula, tau: usize, now: usize, trace: &Trace, changed: &mut b
                 relax(g, s, now, trace, changed);
             }
         }
-        g if is_state_formula(g)
+        g if g.is_state_formula()
             && tau <= now
             && tau < trace.len()
             && !satisfied(g, trace, tau).unwrap_or(true) =>

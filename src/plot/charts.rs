@@ -126,7 +126,7 @@ pub fn definition_robustness_svg(
         .iter()
         .map(|r| {
             let trace = Trace {
-                variables: p.system.variables.clone(),
+                variables: p.problem.system.variables.clone(),
                 data: r.states.iter().flatten().copied().collect(),
             };
             (0..r.states.len())
@@ -138,7 +138,7 @@ pub fn definition_robustness_svg(
                 .collect()
         })
         .collect();
-    let xr = (0.0, p.steps as f64 * p.scenario.control_period);
+    let xr = (0.0, p.problem.mpc.steps as f64 * p.scenario.control_period);
     let yr = finite_range(series.iter().flatten().map(|v| v.1).chain([0.0]));
     let mut svg = String::new();
     {
@@ -187,7 +187,7 @@ pub fn margins_svg(p: &Prepared, margins: &[MarginEntry]) -> Result<String, Plot
         }
     }
     let dt = p.scenario.control_period;
-    let xr = (0.0, (p.steps as f64 * dt).max(dt));
+    let xr = (0.0, (p.problem.mpc.steps as f64 * dt).max(dt));
     let yr = finite_range(margins.iter().map(|m| m.margin).chain([0.0]));
     let mut svg = String::new();
     {

@@ -44,8 +44,14 @@ fn window(p: &Prepared, runs: &[&RunResult], boxes: &[Region]) -> ((f64, f64), (
         }
     }
     for pos in &p.positions {
-        add(&mut x, p.x0.get(pos[0]).copied().unwrap_or(f64::NAN));
-        add(&mut y, p.x0.get(pos[1]).copied().unwrap_or(f64::NAN));
+        add(
+            &mut x,
+            p.problem.x0.get(pos[0]).copied().unwrap_or(f64::NAN),
+        );
+        add(
+            &mut y,
+            p.problem.x0.get(pos[1]).copied().unwrap_or(f64::NAN),
+        );
     }
     for b in boxes {
         [b.x.0, b.x.1].into_iter().for_each(|v| add(&mut x, v));
@@ -131,7 +137,7 @@ fn draw_runs(
     }
     // start positions
     for (a, pos) in p.positions.iter().enumerate() {
-        if let (Some(&x), Some(&y)) = (p.x0.get(pos[0]), p.x0.get(pos[1])) {
+        if let (Some(&x), Some(&y)) = (p.problem.x0.get(pos[0]), p.problem.x0.get(pos[1])) {
             let color = PALETTE[a % PALETTE.len()];
             chart
                 .draw_series(std::iter::once(Circle::new(

@@ -22,36 +22,20 @@ pub(crate) fn not_nnf() -> RiskError {
     )
 }
 
-/// `len(φ)` in steps: 0 for ⊤, ⊥, π, ¬π; max over ∧/∨; `b + max(len φ, len φ')` for U
-/// and R (F and G as `⊤ U` / `⊥ R`), saturating at `usize::MAX`.
+/// `len(φ)` in steps ([`Formula::horizon`]) of an NNF formula whose nesting is within
+/// [`MAX_DEPTH`].
 ///
 /// # Errors
 /// [`RiskError::Invalid`] for non-NNF nodes or nesting beyond [`MAX_DEPTH`].
 pub fn horizon(f: &Formula) -> Result<usize, RiskError> {
-    horizon_at(f, 0)
-}
-
-fn horizon_at(f: &Formula, depth: usize) -> Result<usize, RiskError> {
-    if depth > MAX_DEPTH {
+    // the root is at nesting level 0, so MAX_DEPTH levels below it are allowed
+    if f.depth() > MAX_DEPTH + 1 {
         return Err(too_deep());
     }
-    Ok(match f {
-        Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => 0,
-        Formula::And(cs) | Formula::Or(cs) => {
-            let mut m = 0;
-            for c in cs {
-                m = m.max(horizon_at(c, depth + 1)?);
-            }
-            m
-        }
-        Formula::Until(i, l, r) | Formula::Release(i, l, r) => {
-            (i.b).saturating_add(horizon_at(l, depth + 1)?.max(horizon_at(r, depth + 1)?))
-        }
-        Formula::Eventually(i, g) | Formula::Always(i, g) => {
-            (i.b).saturating_add(horizon_at(g, depth + 1)?)
-        }
-        Formula::Not(_) | Formula::Implies(_, _) => return Err(not_nnf()),
-    })
+    if !f.is_nnf() {
+        return Err(not_nnf());
+    }
+    Ok(f.horizon())
 }
 
 /// `len(φ)`, checked against [`MAX_HORIZON`] and against overflow of `t + len(φ) + 1`.

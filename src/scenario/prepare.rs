@@ -5,59 +5,30 @@ use super::build::{disturbance, stacked_system};
 use super::format::Scenario;
 use super::ScenarioError;
 use crate::milp::encode::{EncodeSettings, GoalCost, StlCost};
-use crate::milp::BnbSettings;
-use crate::mpc::controller::FirstStepCache;
+use crate::mpc::MpcProblem;
 use crate::risk::TighteningSettings;
-use crate::sim::violations::{collect_checks, predicates, RiskCheck};
-use crate::stl::{parse, Formula, ParseOptions, Predicate, Spec};
-use crate::system::{Disturbance, LinearSystem};
+use crate::sim::violations::{collect_checks, reported_definitions};
+use crate::sim::ClosedLoopProblem;
+use crate::stl::{parse, ParseOptions, Predicate, Spec};
+use crate::system::LinearSystem;
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 /// Relative tolerance when a time in seconds must be a multiple of a step.
 pub const STEP_TOLERANCE: f64 = 1e-9;
 
-/// A validated scenario, ready to simulate.
+/// A validated scenario, ready to simulate: the closed-loop problem (which contains the
+/// controller's problem) and what the front ends and figures show about it.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     /// The scenario as given.
     pub scenario: Scenario,
     /// The parsed specification (risk bounds applied to its predicates).
     pub spec: Spec,
-    /// The main formula in negation normal form (risk bounds applied).
-    pub formula: Formula,
-    /// `len(φ)` in control steps: a run has this many control steps (solves).
-    pub steps: usize,
-    /// The true system at the model step.
-    pub system: LinearSystem,
-    /// The true disturbance per model step (`None`: deterministic).
-    pub disturbance: Option<Disturbance>,
-    /// The control model over one control period (input held).
-    pub control_system: LinearSystem,
-    /// The disturbance aggregated over one control period.
-    pub control_disturbance: Option<Disturbance>,
-    /// Model steps per control period.
-    pub ratio: usize,
-    /// Initial stacked state.
-    pub x0: Vec<f64>,
     /// Position indices (into the stacked state) of each agent, for plots.
     pub positions: Vec<[usize; 2]>,
-    /// Additional plan length in control steps beyond the current step (`None`: plans
-    /// end at `len(φ)`).
-    pub plan_steps: Option<usize>,
-    /// The MPC objective.
-    pub cost: StlCost,
-    /// Encoder settings.
-    pub encode: EncodeSettings,
-    /// Tightening settings of the Type 2 controller.
-    pub tightening: TighteningSettings,
-    /// Solver limits.
-    pub solver: BnbSettings,
-    /// The risk-bounded parts of the formula whose violations are counted.
-    pub checks: Vec<RiskCheck>,
-    /// The first control step is the same in every run (the known initial state): its
-    /// outcome is computed once per controller type and shared.
-    pub(crate) first_step: Arc<FirstStepCache>,
+    /// The closed loop: the MPC problem (`problem.mpc`), the true system, the initial
+    /// state, the seed and the risk checks.
+    pub problem: ClosedLoopProblem,
 }
 
 fn err(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
@@ -149,18 +120,12 @@ impl Scenario {
             return Err(err("formula", "len(φ) is 0: there is nothing to control"));
         }
         let checks = collect_checks(&formula);
-        Ok(Prepared {
-            scenario: self.clone(),
-            spec,
+        let subformulas = reported_definitions(&spec);
+        let mpc = MpcProblem {
+            system: control_system,
+            disturbance: control_disturbance,
             formula,
             steps,
-            system,
-            disturbance: dist,
-            control_system,
-            control_disturbance,
-            ratio,
-            x0,
-            positions,
             plan_steps,
             cost,
             encode: EncodeSettings {
@@ -169,8 +134,21 @@ impl Scenario {
             },
             tightening,
             solver: self.solver.clone(),
-            checks,
-            first_step: Arc::default(),
+        };
+        Ok(Prepared {
+            scenario: self.clone(),
+            spec,
+            positions,
+            problem: ClosedLoopProblem {
+                mpc,
+                system,
+                disturbance: dist,
+                ratio,
+                x0,
+                seed: self.seed,
+                subformulas,
+                checks,
+            },
         })
     }
 
@@ -214,9 +192,9 @@ impl Scenario {
                 p.delta = rb.default;
             }
         };
-        map_predicates(&mut spec.formula, &apply);
+        spec.formula.for_each_predicate_mut(apply);
         for def in &mut spec.definitions {
-            map_predicates(&mut def.formula, &apply);
+            def.formula.for_each_predicate_mut(apply);
         }
         Ok(spec)
     }
@@ -326,26 +304,17 @@ impl Scenario {
     }
 }
 
-/// Apply `f` to every predicate of the formula (depth bounded by the parser's limit).
-pub(crate) fn map_predicates(formula: &mut Formula, f: &impl Fn(&mut Predicate)) {
-    match formula {
-        Formula::True | Formula::False => {}
-        Formula::Pred(p) | Formula::NotPred(p) => f(p),
-        Formula::Not(g) | Formula::Eventually(_, g) | Formula::Always(_, g) => map_predicates(g, f),
-        Formula::And(cs) | Formula::Or(cs) => cs.iter_mut().for_each(|c| map_predicates(c, f)),
-        Formula::Implies(a, b) | Formula::Until(_, a, b) | Formula::Release(_, a, b) => {
-            map_predicates(a, f);
-            map_predicates(b, f);
-        }
-    }
-}
-
 /// The risk bound δ of each definition after [`Scenario::risk_bounds`] is applied
 /// (`None`: the definition's predicates carry different or no bounds).
 pub fn definition_deltas(spec: &Spec) -> BTreeMap<String, Option<f64>> {
     let mut out = BTreeMap::new();
     for def in &spec.definitions {
-        let seen: Vec<Option<f64>> = predicates(&def.formula).iter().map(|p| p.delta).collect();
+        let seen: Vec<Option<f64>> = def
+            .formula
+            .predicates()
+            .iter()
+            .map(|(p, _)| p.delta)
+            .collect();
         let first = seen.first().copied().flatten();
         let same = seen.windows(2).all(|w| w[0] == w[1]);
         out.insert(def.name.clone(), if same { first } else { None });

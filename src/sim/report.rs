@@ -1,11 +1,13 @@
 //! Aggregation of runs into a [`MonteCarloReport`] and the two-controller experiment.
 
 use super::closed_loop::RunResult;
-use super::monte_carlo::{run_monte_carlo, SimError};
+use super::first_step::FirstStepCache;
+use super::monte_carlo::batch;
+use super::problem::ClosedLoopProblem;
 use super::stats::{wilson, Summary};
-use super::violations::{reported_definitions, CheckKind};
-use crate::mpc::ControllerKind;
-use crate::scenario::Prepared;
+use super::violations::CheckKind;
+use super::SimError;
+use crate::mpc::{ControllerKind, StepRecord};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -59,19 +61,70 @@ pub struct MonteCarloReport {
     pub robustness: Summary,
 }
 
-/// Aggregate runs of one controller type (`runs` in any order; only those of `kind`
-/// are used).
-pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> MonteCarloReport {
-    let runs: Vec<&RunResult> = runs.iter().filter(|r| r.controller == kind).collect();
+/// Why `runs` cannot be aggregated as runs of `kind` of `p`, if they cannot: each must
+/// be labelled `kind`, appear once, have one record per control step, one entry per
+/// reported definition and one violation flag per checked unit.
+fn check_runs(
+    p: &ClosedLoopProblem,
+    kind: ControllerKind,
+    runs: &[RunResult],
+) -> Result<(), SimError> {
+    let bad = |position: usize, reason: String| Err(SimError::InvalidRun { position, reason });
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, r) in runs.iter().enumerate() {
+        if r.controller != kind {
+            return bad(
+                i,
+                format!("is a {} run, not {}", r.controller.as_str(), kind.as_str()),
+            );
+        }
+        if !seen.insert(r.run) {
+            return bad(i, format!("run {} appears twice", r.run));
+        }
+        if r.steps.len() != p.mpc.steps {
+            let n = r.steps.len();
+            return bad(i, format!("has {n} step records, expected {}", p.mpc.steps));
+        }
+        let names_match = r.subformulas.len() == p.subformulas.len()
+            && p.subformulas
+                .iter()
+                .all(|d| r.subformulas.contains_key(&d.name));
+        if !names_match {
+            let names: Vec<&String> = r.subformulas.keys().collect();
+            return bad(
+                i,
+                format!("reports the definitions {names:?}, not those of the problem"),
+            );
+        }
+        let shape: Vec<usize> = r.violations.iter().map(Vec::len).collect();
+        let expected: Vec<usize> = p.checks.iter().map(|c| c.units.len()).collect();
+        if shape != expected {
+            return bad(
+                i,
+                format!("has violation flags of shape {shape:?}, expected {expected:?}"),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Aggregate runs of one controller type (in any order).
+///
+/// # Errors
+/// [`SimError::InvalidRun`] when a run is of another controller type, repeats a run
+/// index, or does not have the problem's shape (steps, definitions, checked units).
+pub fn aggregate(
+    p: &ClosedLoopProblem,
+    kind: ControllerKind,
+    runs: &[RunResult],
+) -> Result<MonteCarloReport, SimError> {
+    check_runs(p, kind, runs)?;
     let n = runs.len();
     let satisfied = runs.iter().filter(|r| r.satisfied).count();
     let mut subformulas = BTreeMap::new();
     let mut subformulas_ci = BTreeMap::new();
-    for def in reported_definitions(&p.spec) {
-        let k = runs
-            .iter()
-            .filter(|r| r.subformulas.get(&def.name).copied().unwrap_or(false))
-            .count();
+    for def in &p.subformulas {
+        let k = runs.iter().filter(|r| r.subformulas[&def.name]).count();
         subformulas.insert(def.name.clone(), k);
         subformulas_ci.insert(def.name.clone(), wilson(k, n));
     }
@@ -79,17 +132,7 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
     for (g, check) in p.checks.iter().enumerate() {
         let units = check.units.len();
         let counts: Vec<usize> = (0..units)
-            .map(|j| {
-                runs.iter()
-                    .filter(|r| {
-                        r.violations
-                            .get(g)
-                            .and_then(|v| v.get(j))
-                            .copied()
-                            .unwrap_or(false)
-                    })
-                    .count()
-            })
+            .map(|j| runs.iter().filter(|r| r.violations[g][j]).count())
             .collect();
         let (worst, &k) = counts
             .iter()
@@ -119,13 +162,13 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
     // Step 0 is one solve shared by all runs (same known initial state): it is counted
     // once, from the first run, whichever run (or worker) actually computed it, so the
     // statistics do not depend on how the runs were split between threads or workers.
-    let solves: Vec<&crate::mpc::StepRecord> = runs
+    let solves: Vec<&StepRecord> = runs
         .iter()
         .enumerate()
         .flat_map(|(i, r)| r.steps.iter().filter(move |s| s.t != 0 || i == 0))
         .filter(|s| s.status.is_some())
         .collect();
-    MonteCarloReport {
+    Ok(MonteCarloReport {
         controller: kind,
         runs: n,
         satisfied,
@@ -138,7 +181,7 @@ pub fn aggregate(p: &Prepared, kind: ControllerKind, runs: &[RunResult]) -> Mont
         solve_ms: Summary::of(&solves.iter().map(|s| s.solve_ms).collect::<Vec<_>>()),
         nodes: Summary::of(&solves.iter().map(|s| s.nodes as f64).collect::<Vec<_>>()),
         robustness: Summary::of(&runs.iter().map(|r| r.robustness).collect::<Vec<_>>()),
-    }
+    })
 }
 
 /// The content of `results.json`: one report per controller type.
@@ -174,27 +217,38 @@ impl ExperimentResults {
     }
 }
 
-/// Run `runs` runs of each controller type (nominal first). `progress(done)` counts runs
-/// of both types (`0..=2 runs`); returning `false` cancels.
+/// Run `runs` runs of each controller type (nominal first), sharing the first step
+/// between the runs of each type. `progress(done)` counts runs of both types
+/// (`0..=2 runs`); returning `false` cancels.
 ///
 /// # Errors
-/// [`SimError::Cancelled`].
+/// As [`super::run_monte_carlo`].
 pub fn run_experiment(
-    p: &Prepared,
+    p: &ClosedLoopProblem,
     runs: usize,
     progress: &mut dyn FnMut(usize) -> bool,
 ) -> Result<ExperimentResults, SimError> {
-    let nominal_runs = run_monte_carlo(p, ControllerKind::Nominal, 0..runs, progress)?;
+    experiment_with(p, &FirstStepCache::default(), runs, progress)
+}
+
+pub(crate) fn experiment_with(
+    p: &ClosedLoopProblem,
+    cache: &FirstStepCache,
+    runs: usize,
+    progress: &mut dyn FnMut(usize) -> bool,
+) -> Result<ExperimentResults, SimError> {
+    let nominal_runs = batch(p, cache, ControllerKind::Nominal, 0..runs, progress)?;
     let mut offset = |done: usize| progress(runs + done);
-    let tightened_runs = run_monte_carlo(p, ControllerKind::Tightened, 0..runs, &mut offset)
-        .map_err(|e| match e {
+    let tightened_runs =
+        batch(p, cache, ControllerKind::Tightened, 0..runs, &mut offset).map_err(|e| match e {
             SimError::Cancelled { completed } => SimError::Cancelled {
                 completed: runs + completed,
             },
+            other => other,
         })?;
     Ok(ExperimentResults {
-        nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs),
-        tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs),
+        nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs)?,
+        tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs)?,
         nominal_runs,
         tightened_runs,
     })

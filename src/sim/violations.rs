@@ -9,7 +9,7 @@
 //! skeleton (◇, U, R, a disjunction of temporal formulas) is checked once as a whole at
 //! its step: e.g. `F[2,3] reach` counts the runs that never reach the goal.
 
-use crate::stl::{Definition, Formula, Predicate, Spec};
+use crate::stl::{Definition, Formula, Spec};
 use serde::{Deserialize, Serialize};
 
 /// Upper limit on the number of checked (unit, step) pairs of one formula.
@@ -38,43 +38,18 @@ pub struct RiskCheck {
     pub units: Vec<(Formula, usize)>,
 }
 
-/// The definitions reported as sub-specifications: those with a temporal operator (a
-/// state formula such as `avoid1` is only meaningful at the steps where the formula
-/// requires it; it is reported through its violation rate instead).
-pub fn reported_definitions(spec: &Spec) -> impl Iterator<Item = &Definition> {
+/// The definitions reported as sub-specifications, in negation normal form: those with a
+/// temporal operator (a state formula such as `avoid1` is only meaningful at the steps
+/// where the formula requires it; it is reported through its violation rate instead).
+pub fn reported_definitions(spec: &Spec) -> Vec<Definition> {
     spec.definitions
         .iter()
-        .filter(|d| !is_state_formula(&d.formula))
-}
-
-/// Whether `f` has no temporal operator.
-pub fn is_state_formula(f: &Formula) -> bool {
-    match f {
-        Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => true,
-        Formula::Not(g) => is_state_formula(g),
-        Formula::And(cs) | Formula::Or(cs) => cs.iter().all(is_state_formula),
-        Formula::Implies(a, b) => is_state_formula(a) && is_state_formula(b),
-        _ => false,
-    }
-}
-
-/// All predicates of `f` (depth bounded by the parser's nesting limit).
-pub fn predicates(f: &Formula) -> Vec<&Predicate> {
-    let mut out = Vec::new();
-    let mut stack = vec![f];
-    while let Some(g) = stack.pop() {
-        match g {
-            Formula::True | Formula::False => {}
-            Formula::Pred(p) | Formula::NotPred(p) => out.push(p),
-            Formula::Not(h) | Formula::Eventually(_, h) | Formula::Always(_, h) => stack.push(h),
-            Formula::And(cs) | Formula::Or(cs) => stack.extend(cs.iter().rev()),
-            Formula::Implies(a, b) | Formula::Until(_, a, b) | Formula::Release(_, a, b) => {
-                stack.push(b);
-                stack.push(a);
-            }
-        }
-    }
-    out
+        .filter(|d| !d.formula.is_state_formula())
+        .map(|d| Definition {
+            formula: d.formula.nnf(),
+            ..d.clone()
+        })
+        .collect()
 }
 
 fn walk(f: &Formula, t: usize, out: &mut Vec<(Formula, usize, CheckKind)>) {
@@ -85,7 +60,7 @@ fn walk(f: &Formula, t: usize, out: &mut Vec<(Formula, usize, CheckKind)>) {
         Formula::True | Formula::False => {}
         Formula::And(cs) => cs.iter().for_each(|c| walk(c, t, out)),
         Formula::Always(i, g) => (t + i.a..=t + i.b).for_each(|tau| walk(g, tau, out)),
-        g if is_state_formula(g) => out.push((g.clone(), t, CheckKind::PerStep)),
+        g if g.is_state_formula() => out.push((g.clone(), t, CheckKind::PerStep)),
         g => out.push((g.clone(), t, CheckKind::PerRun)),
     }
 }
@@ -97,13 +72,13 @@ pub fn collect_checks(nnf: &Formula) -> Vec<RiskCheck> {
     walk(nnf, 0, &mut units);
     let mut groups: Vec<RiskCheck> = Vec::new();
     for (f, t, kind) in units {
-        let preds = predicates(&f);
-        let Some(first) = preds.iter().find(|p| p.delta.is_some()) else {
+        let preds = f.predicates();
+        let Some((first, _)) = preds.iter().find(|(p, _)| p.delta.is_some()) else {
             continue;
         };
         let delta = preds
             .iter()
-            .filter_map(|p| p.delta)
+            .filter_map(|(p, _)| p.delta)
             .fold(f64::INFINITY, f64::min);
         let name = first
             .origin

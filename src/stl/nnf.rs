@@ -8,8 +8,9 @@
 //!
 //! `len(φ)`: 0 for `⊤`, `π`, `¬π`; the maximum over the operands for `∧`, `∨`; `b` plus
 //! the maximum over the operands for `U[a,b]` and `R[a,b]` (and so for `F = ⊤ U` and
-//! `G = ⊥ R`). Both recurse once per nesting level (parsed formulas are at most
-//! [`super::ParseOptions::max_depth`] deep).
+//! `G = ⊥ R`). NNF recurses once per nesting level (parsed formulas are at most
+//! [`super::ParseOptions::max_depth`] deep); `len(φ)` is a fold of the stack-free visitor
+//! (`super::visit`).
 
 use super::ast::Formula;
 
@@ -67,16 +68,16 @@ impl Formula {
     /// assert_eq!(spec.formula.horizon(), 3 + 2 + 4);
     /// ```
     pub fn horizon(&self) -> usize {
-        match self {
-            Formula::True | Formula::False | Formula::Pred(_) | Formula::NotPred(_) => 0,
-            Formula::Not(f) => f.horizon(),
-            Formula::And(v) | Formula::Or(v) => v.iter().map(Formula::horizon).max().unwrap_or(0),
-            Formula::Implies(a, b) => a.horizon().max(b.horizon()),
-            Formula::Until(iv, a, b) | Formula::Release(iv, a, b) => {
-                iv.b.saturating_add(a.horizon().max(b.horizon()))
+        self.fold(|f, kids: Vec<usize>| {
+            let longest = kids.into_iter().max().unwrap_or(0);
+            match f {
+                Formula::Until(iv, ..)
+                | Formula::Release(iv, ..)
+                | Formula::Eventually(iv, _)
+                | Formula::Always(iv, _) => iv.b.saturating_add(longest),
+                _ => longest,
             }
-            Formula::Eventually(iv, f) | Formula::Always(iv, f) => iv.b.saturating_add(f.horizon()),
-        }
+        })
     }
 
     /// Whether the formula is in negation normal form (no `Not`, no `Implies`).

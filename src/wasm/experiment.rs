@@ -4,10 +4,8 @@
 use super::convert::{from_js, to_js, FacadeError};
 use super::spec::{parse_error, predicates_of, DefinitionInfo, PredicateInfo};
 use crate::plot::{experiment_svg, trajectories_svg};
-use crate::risk::tighten;
 use crate::scenario::{definition_deltas, preset as core_preset, Prepared, Scenario, PRESETS};
-use crate::sim::RunResult;
-use crate::sim::{aggregate, run_closed_loop, run_monte_carlo, ControllerKind, ExperimentResults};
+use crate::sim::{aggregate, ControllerKind, ExperimentResults, MonteCarlo, RunResult, SimError};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -48,7 +46,7 @@ fn summary_of(p: &Prepared) -> ScenarioSummary {
     ScenarioSummary {
         variables: p.spec.variables.clone(),
         dt: p.spec.dt,
-        horizon: p.steps,
+        horizon: p.problem.mpc.steps,
         runs: p.scenario.runs,
         seed: p.scenario.seed,
         definitions: p
@@ -62,8 +60,9 @@ fn summary_of(p: &Prepared) -> ScenarioSummary {
                 predicates: d.formula.predicates().len(),
             })
             .collect(),
-        predicates: predicates_of(&p.formula, names, dt),
+        predicates: predicates_of(&p.problem.mpc.formula, names, dt),
         checks: p
+            .problem
             .checks
             .iter()
             .map(|c| CheckInfo {
@@ -153,6 +152,16 @@ pub fn validate_scenario(
 #[wasm_bindgen]
 pub struct Experiment {
     prepared: Prepared,
+    /// Runs share the first control step across calls (the playground's workers ask for
+    /// one run at a time).
+    runner: MonteCarlo,
+}
+
+fn sim_error(e: SimError) -> FacadeError {
+    match e {
+        SimError::Cancelled { .. } => FacadeError::new("cancelled", e.to_string()),
+        other => FacadeError::new("sim", other.to_string()),
+    }
 }
 
 fn runs_from(value: &JsValue, what: &str) -> Result<Vec<RunResult>, FacadeError> {
@@ -172,8 +181,10 @@ impl Experiment {
     pub fn new(
         #[wasm_bindgen(unchecked_param_type = "Scenario | string")] scenario: JsValue,
     ) -> Result<Experiment, JsValue> {
+        let prepared = prepare(&scenario)?;
         Ok(Experiment {
-            prepared: prepare(&scenario)?,
+            runner: MonteCarlo::new(prepared.problem.clone()),
+            prepared,
         })
     }
 
@@ -196,16 +207,19 @@ impl Experiment {
     /// Throws `{ kind: "risk" }` when the scenario has no disturbance or tightening fails.
     #[wasm_bindgen(unchecked_return_type = "Tightened")]
     pub fn tighten(&self, t0: usize) -> Result<JsValue, JsValue> {
-        let p = &self.prepared;
-        let d = p.control_disturbance.as_ref().ok_or_else(|| {
-            FacadeError::new(
-                "risk",
-                "the scenario has no disturbance: nothing to tighten",
-            )
-            .with_field("disturbance")
-        })?;
-        let t = tighten(&p.formula, &p.control_system, d, &p.tightening, t0)
-            .map_err(|e| FacadeError::new("risk", e.to_string()))?;
+        let t = self
+            .prepared
+            .problem
+            .mpc
+            .tightened(t0)
+            .map_err(|e| FacadeError::new("risk", e.to_string()))?
+            .ok_or_else(|| {
+                FacadeError::new(
+                    "risk",
+                    "the scenario has no disturbance: nothing to tighten",
+                )
+                .with_field("disturbance")
+            })?;
         to_js(&t)
     }
 
@@ -220,7 +234,8 @@ impl Experiment {
         #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: &str,
         run: usize,
     ) -> Result<JsValue, JsValue> {
-        to_js(&run_closed_loop(&self.prepared, kind_of(kind)?, run))
+        let run = self.runner.run(kind_of(kind)?, run).map_err(sim_error)?;
+        to_js(&run)
     }
 
     /// Runs `start..end` (ordered by index). After every run `progress(done)` is called
@@ -254,14 +269,11 @@ impl Experiment {
                 }
             },
         };
-        let result = run_monte_carlo(&self.prepared, kind, start..end, &mut callback);
+        let result = self.runner.runs(kind, start..end, &mut callback);
         if let Some(e) = thrown {
             return Err(e);
         }
-        match result {
-            Ok(runs) => to_js(&runs),
-            Err(e) => Err(FacadeError::new("cancelled", e.to_string()).into()),
-        }
+        to_js(&result.map_err(sim_error)?)
     }
 
     /// Aggregates runs of one controller into its report (`MonteCarloReport`).
@@ -275,7 +287,8 @@ impl Experiment {
         #[wasm_bindgen(unchecked_param_type = "RunResult[]")] runs: JsValue,
     ) -> Result<JsValue, JsValue> {
         let runs = runs_from(&runs, "runs")?;
-        to_js(&aggregate(&self.prepared, kind_of(kind)?, &runs))
+        let report = aggregate(&self.prepared.problem, kind_of(kind)?, &runs).map_err(sim_error)?;
+        to_js(&report)
     }
 
     /// The results JSON of the CLI's `results.json` (`{ nominal, tightened }` reports)
@@ -328,10 +341,11 @@ impl Experiment {
     ) -> Result<ExperimentResults, FacadeError> {
         let nominal_runs = runs_from(nominal, "nominal runs")?;
         let tightened_runs = runs_from(tightened, "tightened runs")?;
-        let p = &self.prepared;
+        let p = &self.prepared.problem;
         Ok(ExperimentResults {
-            nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs),
-            tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs),
+            nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs).map_err(sim_error)?,
+            tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs)
+                .map_err(sim_error)?,
             nominal_runs,
             tightened_runs,
         })

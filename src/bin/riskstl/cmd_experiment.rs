@@ -39,7 +39,7 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
         }
         true
     };
-    let results = run_experiment(&prepared, scenario.runs, &mut progress)
+    let results = run_experiment(&prepared.problem, scenario.runs, &mut progress)
         .map_err(|e| CliError::user(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
     if !quiet {

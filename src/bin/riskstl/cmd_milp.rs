@@ -9,7 +9,8 @@ use crate::cmd_scenario::{load, scenario_error};
 use crate::CliError;
 use riskstl::milp::mps::{read_mps, write_mps};
 use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpSolver, SolveStatus};
-use riskstl::mpc::{step_problem, ControllerKind};
+use riskstl::mpc::ControllerKind;
+use riskstl::sim::step_problem;
 use serde::Serialize;
 
 /// What `milp solve` prints.
@@ -115,7 +116,8 @@ fn export(argv: &[String]) -> Result<(), CliError> {
             .map_err(|_| CliError::user(format!("--step: '{v}' is not a step index")))?,
     };
     let prepared = load(name)?.prepare().map_err(scenario_error)?;
-    let milp = step_problem(&prepared, kind, step).map_err(|e| CliError::user(e.to_string()))?;
+    let milp =
+        step_problem(&prepared.problem, kind, step).map_err(|e| CliError::user(e.to_string()))?;
     let text = write_mps(&milp.problem);
     match args.get("out") {
         None => write_stdout(text.trim_end()),

@@ -46,7 +46,8 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
         },
         ["check", path] => {
             let p = load(path)?.prepare().map_err(scenario_error)?;
-            let checks: Vec<_> = p
+            let (sim, mpc) = (&p.problem, &p.problem.mpc);
+            let checks: Vec<_> = sim
                 .checks
                 .iter()
                 .map(|c| serde_json::json!({"name": c.name, "delta": c.delta, "kind": c.kind, "checks": c.units.len()}))
@@ -54,12 +55,12 @@ pub fn run(argv: &[String]) -> Result<(), CliError> {
             print_json(&serde_json::json!({
                 "ok": true,
                 "name": p.scenario.name,
-                "variables": p.system.variables,
-                "inputs": p.system.inputs,
-                "len": p.steps,
-                "control_steps": p.steps,
-                "model_steps_per_control_step": p.ratio,
-                "formula": p.formula.to_string(),
+                "variables": sim.system.variables,
+                "inputs": sim.system.inputs,
+                "len": mpc.steps,
+                "control_steps": mpc.steps,
+                "model_steps_per_control_step": sim.ratio,
+                "formula": mpc.formula.to_string(),
                 "definitions": definition_deltas(&p.spec),
                 "risk_checks": checks,
             }))
