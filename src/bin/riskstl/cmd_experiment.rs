@@ -36,7 +36,7 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
     let total = 2 * scenario.runs;
     let bar = Progress::bar(total as u64, "runs", args.output.quiet);
     let started = Instant::now();
-    let results = run_experiment(&prepared, scenario.runs, &mut |done| {
+    let results = run_experiment(&prepared.problem, scenario.runs, &mut |done| {
         bar.set(done as u64);
         true
     });

@@ -11,7 +11,7 @@ use crate::progress::Progress;
 use crate::CliError;
 use riskstl::milp::mps::{read_mps, write_mps};
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpError, MilpSolver, SolveStatus};
-use riskstl::mpc::step_problem;
+use riskstl::sim::step_problem;
 use serde::Serialize;
 
 /// What `milp solve` prints.
@@ -128,8 +128,8 @@ struct ExportReport {
 
 fn export(args: &MilpExportArgs) -> Result<(), CliError> {
     let prepared = load(&args.scenario)?.prepare().map_err(scenario_error)?;
-    let milp =
-        step_problem(&prepared, args.kind, args.step).map_err(|e| CliError::user(e.to_string()))?;
+    let milp = step_problem(&prepared.problem, args.kind, args.step)
+        .map_err(|e| CliError::user(e.to_string()))?;
     let mps = write_mps(&milp.problem);
     match &args.out {
         None => write_stdout(mps.trim_end()),
