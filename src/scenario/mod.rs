@@ -27,7 +27,7 @@ pub use format::{
     RiskBounds, Scenario, TighteningSpec,
 };
 pub use prepare::{definition_deltas, Prepared, STEP_TOLERANCE};
-pub use presets::{preset, PRESETS};
+pub use presets::{preset, preset_json, PRESETS};
 
 use serde::{Deserialize, Serialize};
 
