@@ -2,11 +2,30 @@
 //!
 //! The browser playground (`web/`) and any web developer importing the `riskstl` npm
 //! package (`scripts/build-web` builds `web/pkg/`) call these functions. Every function
-//! takes plain JS values (objects or JSON text), calls the core, and returns the core's
-//! serde values converted through JSON, so results have exactly the layout of the CLI's
+//! takes plain JS values (objects or JSON text), checks every argument, calls the core,
+//! and returns the core's serde values as plain JS objects with the layout of the CLI's
 //! JSON files (`results.json`). Errors are thrown as plain objects
 //! `{ kind, message, span?: { start, end, line, column }, field? }` (see
-//! [`convert::FacadeError`]); no input makes a function panic.
+//! [`convert::FacadeError`]); no input makes a function panic or trap.
+//!
+//! ## How values cross (serde-wasm-bindgen, and where JSON text stays)
+//!
+//! Results go out through serde-wasm-bindgen ([`convert::to_js`]); runs handed back by
+//! the page come in the same way ([`convert::from_js_value`]). JSON text would lose
+//! `±Infinity` (a robustness of `x >= 0 | true` is `Infinity`; JSON writes `null`, and a
+//! run whose robustness is `null` could not be read back).
+//!
+//! Input a user writes (a scenario, parse options, a trace) is read as JSON text
+//! ([`convert::from_js`]; an object is passed through `JSON.stringify`): serde-wasm-bindgen
+//! looks up only the fields a struct declares, so `deny_unknown_fields` never fires and a
+//! misspelt `"runz": 5` would be ignored; JSON text also gives errors a line and column
+//! in the editor's text.
+//!
+//! Measured in Node (wasm-bindgen-test, release build, 200 runs of the paper preset,
+//! 2.0 MB as JSON): out, serde-wasm-bindgen 101.8 ms vs serde_json + `JSON.parse`
+//! 45.6 ms; back in, 74.0 ms vs `JSON.stringify` + serde_json 84.4 ms; a scenario in,
+//! JSON 0.17 ms vs 0.35 ms. JSON would be faster for results by about 0.3 ms per run,
+//! under 1% of simulating that run; the exact `±Infinity` are worth more.
 //!
 //! The exported surface:
 //! - [`parse`]: STL text → variables, definitions, predicates, `len(φ)`, NNF.

@@ -212,3 +212,29 @@ fn paper_preset_matches_the_issue() {
         .expect("formation");
     assert_eq!((form.delta, form.units.len()), (0.5, 4 * 11));
 }
+
+#[test]
+fn seeds_beyond_2_53_are_strings_in_json_and_round_trip() {
+    let mut v = serde_json::to_value(paper()).expect("serialise");
+    assert_eq!(v["seed"], serde_json::json!(1), "a small seed stays a number");
+    for (given, want) in [
+        (serde_json::json!("18446744073709551615"), Some(u64::MAX)),
+        (serde_json::json!(9007199254740991u64), Some((1 << 53) - 1)),
+        (serde_json::json!(18446744073709551615u64), Some(u64::MAX)),
+        (serde_json::json!("12"), Some(12)),
+        (serde_json::json!(-1), None),
+        (serde_json::json!(1.5), None),
+        (serde_json::json!("0x10"), None),
+    ] {
+        v["seed"] = given.clone();
+        let s = Scenario::from_json(&v.to_string());
+        assert_eq!(s.as_ref().ok().map(|s| s.seed), want, "{given}: {s:?}");
+    }
+    let mut s = paper();
+    s.seed = u64::MAX;
+    let text = s.to_json().expect("json");
+    assert!(text.contains("\"seed\": \"18446744073709551615\""), "{text}");
+    assert_eq!(Scenario::from_json(&text).expect("reads back"), s);
+    s.seed = 1 << 53;
+    assert!(s.to_json().expect("json").contains("\"seed\": \"9007199254740992\""));
+}

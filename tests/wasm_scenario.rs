@@ -43,6 +43,49 @@ fn js(v: &Value) -> JsValue {
     js_sys::JSON::parse(&v.to_string()).unwrap()
 }
 
+fn preset(name: &str) -> Result<JsValue, JsValue> {
+    wasm::preset(name.into())
+}
+
+/// The `Experiment` methods with Rust arguments (the facade takes JS values).
+trait Calls {
+    fn closed_loop(&self, kind: &str, run: usize) -> Result<JsValue, JsValue>;
+    fn monte_carlo(
+        &self,
+        kind: &str,
+        start: usize,
+        end: usize,
+        progress: Option<js_sys::Function>,
+    ) -> Result<JsValue, JsValue>;
+    fn report(&self, kind: &str, runs: JsValue) -> Result<JsValue, JsValue>;
+    fn margins(&self, t0: usize) -> Result<JsValue, JsValue>;
+}
+
+fn num(n: usize) -> JsValue {
+    JsValue::from(n as f64)
+}
+
+impl Calls for Experiment {
+    fn closed_loop(&self, kind: &str, run: usize) -> Result<JsValue, JsValue> {
+        self.run_closed_loop(kind.into(), num(run))
+    }
+    fn monte_carlo(
+        &self,
+        kind: &str,
+        start: usize,
+        end: usize,
+        progress: Option<js_sys::Function>,
+    ) -> Result<JsValue, JsValue> {
+        self.run_monte_carlo(kind.into(), num(start), num(end), progress)
+    }
+    fn report(&self, kind: &str, runs: JsValue) -> Result<JsValue, JsValue> {
+        self.aggregate(kind.into(), runs)
+    }
+    fn margins(&self, t0: usize) -> Result<JsValue, JsValue> {
+        self.tighten(num(t0))
+    }
+}
+
 /// xorshift64*: a tiny deterministic generator for the fuzz test.
 struct Rng(u64);
 impl Rng {
@@ -61,7 +104,7 @@ impl Rng {
 /// depend only on the seed, not on how fast the machine is) and a short formula horizon
 /// kept as is.
 fn reach_avoid() -> Experiment {
-    let mut s = val(&wasm::preset("reach-avoid").unwrap());
+    let mut s = val(&preset("reach-avoid").unwrap());
     s["solver"]["time_limit"] = json!(1e9);
     s["solver"]["node_limit"] = json!(100);
     Experiment::new(js(&s)).unwrap()
@@ -79,20 +122,18 @@ fn batch_equals_single_runs_and_progress_counts() {
         true
     });
     let f: &js_sys::Function = cb.as_ref().unchecked_ref();
-    let batch = val(&exp
-        .run_monte_carlo("tightened", 1, 3, Some(f.clone()))
-        .unwrap());
+    let batch = val(&exp.monte_carlo("tightened", 1, 3, Some(f.clone())).unwrap());
     assert_eq!(calls.take(), vec![1, 2]);
     let runs = batch.as_array().unwrap();
     assert_eq!(runs.len(), 2);
     for (k, r) in runs.iter().enumerate() {
         assert_eq!(r["run"], json!(1 + k));
-        let single = val(&exp.run_closed_loop("tightened", 1 + k).unwrap());
+        let single = val(&exp.closed_loop("tightened", 1 + k).unwrap());
         assert_eq!(without_timings(r.clone()), without_timings(single));
     }
     // Aggregation counts what the runs say.
     let report = val(&exp
-        .aggregate(
+        .report(
             "tightened",
             js_sys::JSON::parse(&batch.to_string()).unwrap(),
         )
@@ -111,7 +152,7 @@ fn progress_returning_false_cancels_between_runs() {
     let cb = Closure::<dyn FnMut(u32) -> bool>::new(|done: u32| done < 1);
     let f: &js_sys::Function = cb.as_ref().unchecked_ref();
     let e = val(&exp
-        .run_monte_carlo("nominal", 0, 5, Some(f.clone()))
+        .monte_carlo("nominal", 0, 5, Some(f.clone()))
         .unwrap_err());
     assert_eq!(e["kind"], "cancelled");
     assert!(e["message"].as_str().unwrap().contains('1'), "{e}");
@@ -121,27 +162,27 @@ fn progress_returning_false_cancels_between_runs() {
     });
     let f: &js_sys::Function = cb.as_ref().unchecked_ref();
     let e = exp
-        .run_monte_carlo("nominal", 0, 5, Some(f.clone()))
+        .monte_carlo("nominal", 0, 5, Some(f.clone()))
         .unwrap_err();
     assert_eq!(e.as_string().as_deref(), Some("boom"));
 }
 
 #[wasm_bindgen_test]
 fn same_seed_same_numbers_and_common_random_numbers() {
-    let a = val(&reach_avoid().run_closed_loop("nominal", 4).unwrap());
-    let b = val(&reach_avoid().run_closed_loop("nominal", 4).unwrap());
+    let a = val(&reach_avoid().closed_loop("nominal", 4).unwrap());
+    let b = val(&reach_avoid().closed_loop("nominal", 4).unwrap());
     assert_eq!(without_timings(a.clone()), without_timings(b));
-    let other = val(&reach_avoid().run_closed_loop("nominal", 5).unwrap());
+    let other = val(&reach_avoid().closed_loop("nominal", 5).unwrap());
     assert_ne!(a["seed"], other["seed"]);
     // Both controllers of run 4 see the same disturbance sequence (same seed).
-    let t = val(&reach_avoid().run_closed_loop("tightened", 4).unwrap());
+    let t = val(&reach_avoid().closed_loop("tightened", 4).unwrap());
     assert_eq!(a["seed"], t["seed"]);
 }
 
 #[wasm_bindgen_test]
 fn tightening_margins_are_positive_and_grow_until_saturation() {
     let exp = reach_avoid();
-    let t = val(&exp.tighten(0).unwrap());
+    let t = val(&exp.margins(0).unwrap());
     let margins = t["margins"].as_array().unwrap();
     assert!(!margins.is_empty());
     assert!(margins.iter().all(|m| m["margin"].as_f64().unwrap() >= 0.0));
@@ -160,28 +201,28 @@ fn presets_validate_and_unknown_names_are_errors() {
     let names = wasm::preset_names();
     assert!(names.len() >= 3 && names.iter().any(|n| n == "paper"));
     for name in &names {
-        let s = wasm::preset(name).unwrap();
+        let s = preset(name).unwrap();
         let summary = val(&wasm::validate_scenario(s).unwrap());
         assert!(summary["horizon"].as_u64().unwrap() > 0);
     }
     // The paper preset: 16 predicates alpha1..alpha16 and len(phi) = 3 s / 0.2 s = 15 steps.
-    let paper = val(&wasm::validate_scenario(wasm::preset("paper").unwrap()).unwrap());
+    let paper = val(&wasm::validate_scenario(preset("paper").unwrap()).unwrap());
     assert_eq!(paper["horizon"], json!(15));
     assert_eq!(paper["predicates"].as_array().unwrap().len(), 16);
     assert_eq!(paper["variables"].as_array().unwrap().len(), 8);
-    assert_eq!(val(&wasm::preset("nope").unwrap_err())["kind"], "input");
+    assert_eq!(val(&preset("nope").unwrap_err())["kind"], "input");
 }
 
 #[wasm_bindgen_test]
 fn scenario_errors_name_the_field_and_point_into_the_text() {
-    let mut s = val(&wasm::preset("paper").unwrap());
+    let mut s = val(&preset("paper").unwrap());
     s["agents"][1]["initial_state"] = json!([1.0]);
     let e = val(&wasm::validate_scenario(js(&s)).unwrap_err());
     assert_eq!(e["kind"], "scenario");
     assert!(e["field"].as_str().unwrap().starts_with("agents[1]"), "{e}");
 
     // A formula error carries the span inside the formula text.
-    let mut s = val(&wasm::preset("paper").unwrap());
+    let mut s = val(&preset("paper").unwrap());
     s["formula"] = json!("G[0,3] x1 >= 0 & @");
     let e = val(&wasm::validate_scenario(js(&s)).unwrap_err());
     assert_eq!(e["field"], "formula");
@@ -206,7 +247,7 @@ fn scenario_errors_name_the_field_and_point_into_the_text() {
 /// Random mutations of the paper preset: each gives a summary or an error, never a panic.
 #[wasm_bindgen_test]
 fn random_scenario_mutations_never_panic() {
-    let base = val(&wasm::preset("paper").unwrap());
+    let base = val(&preset("paper").unwrap());
     let junk = [
         json!(null),
         json!(-1),
@@ -256,18 +297,18 @@ fn mutate_at(v: &mut Value, rng: &mut Rng, junk: &[Value], depth: usize) {
 
 #[wasm_bindgen_test]
 fn experiment_rejects_bad_kinds_and_ranges() {
-    let exp = Experiment::new(wasm::preset("reach-avoid").unwrap()).unwrap();
+    let exp = Experiment::new(preset("reach-avoid").unwrap()).unwrap();
     assert_eq!(
-        val(&exp.run_closed_loop("neither", 0).unwrap_err())["kind"],
+        val(&exp.closed_loop("neither", 0).unwrap_err())["kind"],
         "input"
     );
     assert_eq!(
-        val(&exp.run_monte_carlo("nominal", 3, 1, None).unwrap_err())["kind"],
+        val(&exp.monte_carlo("nominal", 3, 1, None).unwrap_err())["kind"],
         "input"
     );
     assert_eq!(
         val(&exp
-            .aggregate("nominal", js(&json!([{ "run": 0 }])))
+            .report("nominal", js(&json!([{ "run": 0 }])))
             .unwrap_err())["kind"],
         "json"
     );

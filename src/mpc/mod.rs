@@ -42,7 +42,7 @@ use serde::{Deserialize, Serialize};
 
 /// Which controller: Type 1 or Type 2 of the paper's experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
     /// Deterministic MPC on the nominal model (Type 1).
     Nominal,

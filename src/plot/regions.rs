@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// What a box means.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum RegionKind {
     /// Must be avoided (drawn red with a cross).
     Obstacle,

@@ -49,8 +49,9 @@ pub struct Scenario {
     /// Monte Carlo runs per controller type.
     #[serde(default = "default_runs")]
     pub runs: usize,
-    /// Seed of the Monte Carlo experiment (run `i` uses a seed derived from it and `i`).
-    #[serde(default)]
+    /// Seed of the Monte Carlo experiment (run `i` uses a seed derived from it and `i`):
+    /// a number, or a decimal string for seeds beyond 2^53 − 1 ([`crate::sim::seed`]).
+    #[serde(default, with = "crate::sim::seed")]
     pub seed: u64,
 }
 
@@ -83,17 +84,15 @@ pub struct Agent {
 
 /// Agent dynamics: a preset or explicit discrete-time matrices.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub enum Dynamics {
     /// States `x, y, vx, vy`, inputs `ax, ay`; exact zero-order-hold discretisation:
-    /// `p+ = p + dt v + dt²/2 a`, `v+ = v + dt a`.
+    /// `p+ = p + dt v + dt²/2 a`, `v+ = v + dt a`. (kebab-case would write `2d` unseparated.)
     #[serde(rename = "double-integrator-2d")]
     DoubleIntegrator2d,
     /// States `x, y`, inputs `vx, vy`: `p+ = p + dt v`.
-    #[serde(rename = "single-integrator")]
     SingleIntegrator,
     /// Explicit matrices.
-    #[serde(rename = "matrices")]
     Matrices(MatrixDynamics),
 }
 

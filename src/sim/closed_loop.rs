@@ -17,7 +17,9 @@ use std::collections::BTreeMap;
 pub struct RunResult {
     /// Run index.
     pub run: usize,
-    /// The seed of its disturbance sequence ([`run_seed`]).
+    /// The seed of its disturbance sequence ([`run_seed`]; in JSON a number up to
+    /// 2^53 − 1, else a decimal string, see [`super::seed`]).
+    #[serde(with = "super::seed")]
     pub seed: u64,
     /// Controller type.
     pub controller: ControllerKind,

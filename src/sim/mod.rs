@@ -22,6 +22,7 @@ pub mod first_step;
 pub mod monte_carlo;
 pub mod problem;
 pub mod report;
+pub mod seed;
 pub mod stats;
 pub mod violations;
 

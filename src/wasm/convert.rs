@@ -1,15 +1,29 @@
-//! Conversions at the JS boundary: values cross as JSON (serde_json on the Rust side,
-//! `JSON.parse` / `JSON.stringify` on the JS side), so a value the page receives has
-//! exactly the layout of the CLI's JSON output, and errors become plain JS objects
-//! `{ kind, message, span?: { start, end, line, column }, field?, rendered? }`.
+//! Conversions at the JS boundary.
 //!
-//! Spans are converted from the core's byte offsets to UTF-16 code-unit offsets (what
-//! `String.prototype.substring` and `textarea.setSelectionRange` use), so formulas with
-//! non-ASCII operators (`∧`, `□`, `δ`) highlight correctly.
+//! **Values** cross with serde-wasm-bindgen in its JSON-compatible mode: a result is a
+//! plain JS object with the field names and layout of the CLI's JSON files (maps as
+//! objects, `None` as `null`), built directly from the Rust value. Unlike JSON text it
+//! keeps `±Infinity` and `NaN` (a robustness of `true` is `Infinity`, not `null`). A
+//! 64-bit seed beyond `2^53 − 1` is a decimal string in both forms ([`crate::sim::seed`]).
+//!
+//! **JSON text** is still accepted where a page passes an editor's content (a scenario or
+//! options as a string): it is parsed with serde_json so that an error points at its line
+//! and column in that text. Objects are read with serde-wasm-bindgen, and an error names
+//! the path of the offending field (serde_path_to_error).
+//!
+//! **Arguments** are checked before any work: a string argument must be a JS string
+//! ([`string_arg`]), an integer argument a finite whole number in range ([`index_arg`]);
+//! anything else is a thrown `{ kind: "input", message, field }` naming the argument, never
+//! a wrapped or truncated value.
+//!
+//! **Errors** are plain JS objects `{ kind, message, span?: { start, end, line, column },
+//! field? }` ([`FacadeError`]). Spans are converted from the core's byte offsets to UTF-16
+//! code-unit offsets (what `String.prototype.substring` and `textarea.setSelectionRange`
+//! use), so formulas with non-ASCII operators (`∧`, `□`, `δ`) highlight correctly.
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-use wasm_bindgen::JsValue;
+use wasm_bindgen::{JsCast, JsValue};
 
 /// Where an error points in the source text (UTF-16 offsets, 1-based line and column).
 #[derive(Clone, Debug, Serialize)]
@@ -24,34 +38,45 @@ pub struct ErrorSpan {
     pub column: usize,
 }
 
+/// Every `kind` a [`FacadeError`] can have (the `RiskstlError["kind"]` union of the
+/// typings lists exactly these; the e2e typings test checks both against thrown errors).
+pub const ERROR_KINDS: &[&str] = &[
+    "parse",
+    "json",
+    "scenario",
+    "eval",
+    "risk",
+    "sim",
+    "cancelled",
+    "plot",
+    "input",
+];
+
 /// The error object thrown to JS.
 #[derive(Clone, Debug, Serialize)]
 pub struct FacadeError {
-    /// Which stage failed: "parse", "json", "scenario", "eval", "risk", "sim", "plot",
-    /// "input".
-    pub kind: String,
+    /// Which stage failed, one of [`ERROR_KINDS`].
+    pub kind: &'static str,
     /// Human-readable message.
     pub message: String,
     /// Position in the source text, when the error has one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub span: Option<ErrorSpan>,
-    /// Field path in the scenario (e.g. `agents[1].initial_state`), when known.
+    /// Field path in the scenario (e.g. `agents[1].initial_state`) or the argument's
+    /// name, when known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field: Option<String>,
-    /// The source line with a caret under the span, when available.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rendered: Option<String>,
 }
 
 impl FacadeError {
-    /// An error with only a kind and a message.
-    pub fn new(kind: &str, message: impl Into<String>) -> Self {
+    /// An error with only a kind (one of [`ERROR_KINDS`]) and a message.
+    pub fn new(kind: &'static str, message: impl Into<String>) -> Self {
+        debug_assert!(ERROR_KINDS.contains(&kind), "unlisted error kind {kind}");
         FacadeError {
-            kind: kind.to_string(),
+            kind,
             message: message.into(),
             span: None,
             field: None,
-            rendered: None,
         }
     }
 
@@ -63,12 +88,9 @@ impl FacadeError {
 
     /// As a JS value (a plain object); never fails.
     pub fn into_js(self) -> JsValue {
-        match serde_json::to_string(&self)
-            .ok()
-            .and_then(|s| js_sys::JSON::parse(&s).ok())
-        {
-            Some(v) => v,
-            None => JsValue::from_str(&self.message),
+        match self.serialize(&serializer()) {
+            Ok(v) => v,
+            Err(_) => JsValue::from_str(&self.message),
         }
     }
 }
@@ -121,41 +143,149 @@ pub fn span_of(src: &str, start: usize, end: usize) -> ErrorSpan {
     }
 }
 
-/// Serialises `value` to a JS value through JSON (same layout as the CLI output).
+/// The serializer of every result: plain objects for maps, `null` for `None`.
+fn serializer() -> serde_wasm_bindgen::Serializer {
+    serde_wasm_bindgen::Serializer::json_compatible()
+}
+
+/// Converts `value` to a JS value (same field names and layout as the CLI's JSON).
 ///
 /// # Errors
-/// A "json" [`FacadeError`] if serialisation fails (it does not for our types).
+/// A "json" [`FacadeError`] if conversion fails (it does not for our types).
 pub fn to_js<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, JsValue> {
-    let text = serde_json::to_string(value)
-        .map_err(|e| FacadeError::new("json", format!("cannot serialise: {e}")))?;
-    js_sys::JSON::parse(&text)
-        .map_err(|_| FacadeError::new("json", "cannot convert the result to a JS value").into())
+    value
+        .serialize(&serializer())
+        .map_err(|e| FacadeError::new("json", format!("cannot convert the result: {e}")).into())
 }
 
-/// The JSON text of a JS value (`JSON.stringify`); strings are taken as JSON text
-/// themselves, so an editor's content can be passed directly.
+/// The string argument `name`.
 ///
 /// # Errors
-/// An "input" [`FacadeError`] for `undefined`, functions, symbols, BigInts or cycles.
-pub fn json_text(value: &JsValue, what: &str) -> Result<String, FacadeError> {
-    if let Some(s) = value.as_string() {
-        return Ok(s);
+/// An "input" [`FacadeError`] naming `name` when `value` is not a JS string.
+pub fn string_arg(value: &JsValue, name: &str) -> Result<String, FacadeError> {
+    value.as_string().ok_or_else(|| {
+        FacadeError::new(
+            "input",
+            format!("{name} must be a string, not {}", type_name(value)),
+        )
+        .with_field(name)
+    })
+}
+
+/// The largest integer argument: exact in a JS number and in `usize` on every target.
+const MAX_INDEX: f64 = if (usize::MAX as f64) < 9_007_199_254_740_991.0 {
+    usize::MAX as f64
+} else {
+    9_007_199_254_740_991.0
+};
+
+/// The integer argument `name`, a finite whole number in `0..=max`.
+///
+/// # Errors
+/// An "input" [`FacadeError`] naming `name` for anything else (`NaN`, `±Infinity`, `1.5`,
+/// `-1`, `2**32` on wasm32, a string, an object).
+pub fn index_arg(value: &JsValue, name: &str, max: usize) -> Result<usize, FacadeError> {
+    let bad = |why: String| Err(FacadeError::new("input", why).with_field(name));
+    let Some(v) = value.as_f64() else {
+        return bad(format!(
+            "{name} must be a whole number, not {}",
+            type_name(value)
+        ));
+    };
+    let limit = (max as f64).min(MAX_INDEX);
+    if !v.is_finite() || v.fract() != 0.0 {
+        return bad(format!("{name} = {v} is not a whole number"));
     }
-    let text = js_sys::JSON::stringify(value)
-        .ok()
-        .and_then(|s| s.as_string())
-        .ok_or_else(|| FacadeError::new("input", format!("{what} is not JSON-serialisable")))?;
-    Ok(text)
+    if v < 0.0 || v > limit {
+        return bad(format!("{name} = {v} is out of range 0..={limit}"));
+    }
+    Ok(v as usize)
 }
 
-/// Deserialises a JS value (object or JSON text) into `T`; a JSON/serde error points at
-/// its position in the text (meaningful when the caller passed the editor's text).
+/// [`index_arg`] for an optional argument: `undefined` or `null` give `None`.
 ///
 /// # Errors
-/// A "json" [`FacadeError`] with the serde message and its position.
+/// As [`index_arg`].
+pub fn optional_index_arg(
+    value: &Option<JsValue>,
+    name: &str,
+    max: usize,
+) -> Result<Option<usize>, FacadeError> {
+    match value {
+        None => Ok(None),
+        Some(v) if v.is_undefined() || v.is_null() => Ok(None),
+        Some(v) => index_arg(v, name, max).map(Some),
+    }
+}
+
+/// `typeof value`, with `null` and arrays told apart, for messages.
+fn type_name(value: &JsValue) -> String {
+    if value.is_null() {
+        return "null".into();
+    }
+    if value.is_array() {
+        return "an array".into();
+    }
+    match value.js_typeof().as_string().as_deref() {
+        Some("object") => "an object".into(),
+        Some(t) => format!("a {t}"),
+        None => "an unknown value".into(),
+    }
+}
+
+/// Deserialises input a user writes (a scenario, parse options, a trace): JSON text when
+/// it is a string (an error points at its line and column), else the object through
+/// `JSON.stringify`, so that an unknown field is an error (serde-wasm-bindgen reads only
+/// the fields a struct declares, so `deny_unknown_fields` could not fire). Either way an
+/// error names the path of the offending field.
+///
+/// # Errors
+/// An "input" [`FacadeError`] for `undefined`, functions, symbols, BigInts or cycles; a
+/// "json" one with the serde message, its position and field path.
 pub fn from_js<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, FacadeError> {
-    let text = json_text(value, what)?;
-    serde_json::from_str(&text).map_err(|e| json_error(&text, &e, what))
+    let text = match value.as_string() {
+        Some(text) => text,
+        None => js_sys::JSON::stringify(value)
+            .ok()
+            .and_then(|s| s.as_string())
+            .ok_or_else(|| {
+                FacadeError::new(
+                    "input",
+                    format!(
+                        "{what} must be an object or JSON text, not {}",
+                        type_name(value)
+                    ),
+                )
+                .with_field(what)
+            })?,
+    };
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let mut err = json_error(&text, e.inner(), what);
+        if path != "." {
+            err.message = format!("{what}.{path}: {}", e.inner());
+            err = err.with_field(path);
+        }
+        err
+    })?;
+    // trailing characters after the value
+    de.end().map_err(|e| json_error(&text, &e, what))?;
+    Ok(value)
+}
+
+/// Deserialises a value this package produced and the page hands back (the runs of
+/// `runMonteCarlo`), directly from the JS object: `±Infinity` survive (JSON text would
+/// turn them into `null`), and no text is built (see the measurement in `super`).
+///
+/// # Errors
+/// A "json" [`FacadeError`] naming the path of the offending field.
+pub fn from_js_value<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, FacadeError> {
+    let de = serde_wasm_bindgen::Deserializer::from(value.clone());
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        FacadeError::new("json", format!("{what}.{path}: {}", e.inner())).with_field(path)
+    })
 }
 
 /// Like [`from_js`], with `null`/`undefined` giving `T::default()`.
@@ -200,4 +330,15 @@ pub fn floor_char_boundary(text: &str, byte: usize) -> usize {
         b -= 1;
     }
     b
+}
+
+/// Whether plotters can measure text here: it lays out a `<span>` in `document.body` of
+/// a `window` (the page's main thread), and panics without one (Node, a Worker).
+pub fn has_dom() -> bool {
+    js_sys::global()
+        .dyn_into::<web_sys::Window>()
+        .ok()
+        .and_then(|w| w.document())
+        .and_then(|d| d.body())
+        .is_some()
 }

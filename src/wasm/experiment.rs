@@ -1,11 +1,13 @@
 //! Facade of the scenario / simulation / plot layers: the [`Experiment`] class (a
 //! validated scenario) and the preset functions.
 
-use super::convert::{from_js, to_js, FacadeError};
+use super::convert::{from_js, from_js_value, has_dom, index_arg, string_arg, to_js, FacadeError};
 use super::spec::{parse_error, predicates_of, DefinitionInfo, PredicateInfo};
 use crate::plot::{experiment_svg, trajectories_svg};
 use crate::scenario::{definition_deltas, preset as core_preset, Prepared, Scenario, PRESETS};
-use crate::sim::{aggregate, ControllerKind, ExperimentResults, MonteCarlo, RunResult, SimError};
+use crate::sim::{
+    aggregate, ControllerKind, ExperimentResults, MonteCarlo, RunResult, SimError, MAX_RUNS,
+};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -20,7 +22,8 @@ pub struct ScenarioSummary {
     pub horizon: usize,
     /// Number of Monte Carlo runs per controller.
     pub runs: usize,
-    /// Seed of the Monte Carlo runs.
+    /// Seed of the Monte Carlo runs (a decimal string beyond 2^53 − 1).
+    #[serde(with = "crate::sim::seed")]
     pub seed: u64,
     /// Named definitions with the risk bound in force after `risk_bounds` (null when
     /// their predicates carry different or no bounds).
@@ -102,8 +105,9 @@ fn formula_span(s: &Scenario) -> Option<super::convert::ErrorSpan> {
         .and_then(|e| parse_error(&s.formula, &e).span)
 }
 
-fn kind_of(kind: &str) -> Result<ControllerKind, FacadeError> {
-    match kind {
+/// The controller kind argument, `"nominal"` or `"tightened"`.
+fn kind_of(kind: &JsValue) -> Result<ControllerKind, FacadeError> {
+    match string_arg(kind, "kind")?.as_str() {
         "nominal" => Ok(ControllerKind::Nominal),
         "tightened" => Ok(ControllerKind::Tightened),
         other => Err(FacadeError::new(
@@ -123,14 +127,18 @@ pub fn preset_names() -> Vec<String> {
 /// The built-in scenario `name` (see [`preset_names`]).
 ///
 /// # Errors
-/// Throws `{ kind: "input" }` for an unknown name.
+/// Throws `{ kind: "input" }` for an unknown name or one that is not a string.
 #[wasm_bindgen(js_name = preset, unchecked_return_type = "Scenario")]
-pub fn preset(name: &str) -> Result<JsValue, JsValue> {
-    let s = core_preset(name).ok_or_else(|| {
+pub fn preset(
+    #[wasm_bindgen(unchecked_param_type = "string")] name: JsValue,
+) -> Result<JsValue, JsValue> {
+    let name = string_arg(&name, "name")?;
+    let s = core_preset(&name).ok_or_else(|| {
         FacadeError::new(
             "input",
             format!("unknown preset `{name}` (known: {})", PRESETS.join(", ")),
         )
+        .with_field("name")
     })?;
     to_js(&s)
 }
@@ -168,7 +176,7 @@ fn runs_from(value: &JsValue, what: &str) -> Result<Vec<RunResult>, FacadeError>
     if value.is_undefined() || value.is_null() {
         return Ok(Vec::new());
     }
-    from_js(value, what)
+    from_js_value(value, what)
 }
 
 #[wasm_bindgen]
@@ -201,12 +209,18 @@ impl Experiment {
     }
 
     /// The risk-tightened formula and its margins (Lemma 1) for the control model
-    /// started at control step `t0`, as the Type 2 controller uses them.
+    /// started at control step `t0` (`0..len φ`), as the Type 2 controller uses them.
     ///
     /// # Errors
-    /// Throws `{ kind: "risk" }` when the scenario has no disturbance or tightening fails.
+    /// Throws `{ kind: "input" }` for a `t0` that is not a control step of the run,
+    /// `{ kind: "risk" }` when the scenario has no disturbance or tightening fails.
     #[wasm_bindgen(unchecked_return_type = "Tightened")]
-    pub fn tighten(&self, t0: usize) -> Result<JsValue, JsValue> {
+    pub fn tighten(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number")] t0: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let steps = self.prepared.problem.mpc.steps;
+        let t0 = index_arg(&t0, "t0", steps.saturating_sub(1))?;
         let t = self
             .prepared
             .problem
@@ -227,14 +241,17 @@ impl Experiment {
     /// scenario's seed and `run`).
     ///
     /// # Errors
-    /// Throws `{ kind: "input" }` for an unknown controller kind.
+    /// Throws `{ kind: "input" }` for an unknown controller kind or a run index that is
+    /// not a whole number `>= 0`, `{ kind: "sim" }` when the run cannot be simulated.
     #[wasm_bindgen(js_name = runClosedLoop, unchecked_return_type = "RunResult")]
     pub fn run_closed_loop(
         &self,
-        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: &str,
-        run: usize,
+        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] run: JsValue,
     ) -> Result<JsValue, JsValue> {
-        let run = self.runner.run(kind_of(kind)?, run).map_err(sim_error)?;
+        let kind = kind_of(&kind)?;
+        let run = index_arg(&run, "run", usize::MAX)?;
+        let run = self.runner.run(kind, run).map_err(sim_error)?;
         to_js(&run)
     }
 
@@ -243,19 +260,27 @@ impl Experiment {
     ///
     /// # Errors
     /// Throws `{ kind: "cancelled" }` when cancelled, `{ kind: "input" }` for a bad kind
-    /// or range, and re-throws what `progress` throws.
+    /// or range (at most `MAX_RUNS` = 1 000 000 runs), `{ kind: "sim" }` when a run cannot
+    /// be simulated, and re-throws what `progress` throws.
     #[wasm_bindgen(js_name = runMonteCarlo, unchecked_return_type = "RunResult[]")]
     pub fn run_monte_carlo(
         &self,
-        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: &str,
-        start: usize,
-        end: usize,
+        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] start: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] end: JsValue,
         #[wasm_bindgen(unchecked_param_type = "((done: number) => boolean | void) | undefined")]
         progress: Option<js_sys::Function>,
     ) -> Result<JsValue, JsValue> {
-        let kind = kind_of(kind)?;
-        if start > end {
-            return Err(FacadeError::new("input", format!("empty range {start}..{end}")).into());
+        let kind = kind_of(&kind)?;
+        let start = index_arg(&start, "start", usize::MAX)?;
+        let end = index_arg(&end, "end", usize::MAX)?;
+        if start > end || end - start > MAX_RUNS {
+            return Err(FacadeError::new(
+                "input",
+                format!("runs {start}..{end}: need start <= end and at most {MAX_RUNS} runs"),
+            )
+            .with_field("end")
+            .into());
         }
         let mut thrown: Option<JsValue> = None;
         let mut callback = |done: usize| match &progress {
@@ -279,15 +304,17 @@ impl Experiment {
     /// Aggregates runs of one controller into its report (`MonteCarloReport`).
     ///
     /// # Errors
-    /// Throws `{ kind: "json" }` for malformed runs.
+    /// Throws `{ kind: "json" }` for malformed runs, `{ kind: "sim" }` for runs of the
+    /// other controller, repeated runs, or runs of another scenario's shape.
     #[wasm_bindgen(unchecked_return_type = "MonteCarloReport")]
     pub fn aggregate(
         &self,
-        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: &str,
+        #[wasm_bindgen(unchecked_param_type = "ControllerKind")] kind: JsValue,
         #[wasm_bindgen(unchecked_param_type = "RunResult[]")] runs: JsValue,
     ) -> Result<JsValue, JsValue> {
+        let kind = kind_of(&kind)?;
         let runs = runs_from(&runs, "runs")?;
-        let report = aggregate(&self.prepared.problem, kind_of(kind)?, &runs).map_err(sim_error)?;
+        let report = aggregate(&self.prepared.problem, kind, &runs).map_err(sim_error)?;
         to_js(&report)
     }
 
@@ -295,7 +322,7 @@ impl Experiment {
     /// from the runs of both controllers (either list may be empty).
     ///
     /// # Errors
-    /// Throws `{ kind: "json" }` for malformed runs.
+    /// As [`Experiment::aggregate`].
     #[wasm_bindgen(unchecked_return_type = "ResultsSummary")]
     pub fn results(
         &self,
@@ -310,12 +337,22 @@ impl Experiment {
     /// measures text through the DOM.
     ///
     /// # Errors
-    /// Throws `{ kind: "plot" }` when drawing fails, `{ kind: "json" }` for bad runs.
+    /// Throws `{ kind: "plot" }` without a DOM (Node, a Worker, or before
+    /// `document.body` exists) or when drawing fails, as [`Experiment::aggregate`] for bad
+    /// runs.
     pub fn svg(
         &self,
         #[wasm_bindgen(unchecked_param_type = "RunResult[]")] nominal: JsValue,
         #[wasm_bindgen(unchecked_param_type = "RunResult[]")] tightened: JsValue,
     ) -> Result<String, JsValue> {
+        if !has_dom() {
+            return Err(FacadeError::new(
+                "plot",
+                "svg() needs a page's DOM (document.body) to measure text: call it on the \
+                 main thread of a page, not in Node or a Worker",
+            )
+            .into());
+        }
         let r = self.experiment(&nominal, &tightened)?;
         let plot = |e: crate::plot::PlotError| FacadeError::new("plot", e.to_string());
         let svg = match (r.nominal_runs.is_empty(), r.tightened_runs.is_empty()) {

@@ -1,6 +1,8 @@
 //! Facade of the STL layer: parsing (errors with UTF-16 spans) and evaluation.
 
-use super::convert::{from_js, from_js_or_default, span_of, to_js, FacadeError};
+use super::convert::{
+    from_js, from_js_or_default, optional_index_arg, span_of, string_arg, to_js, FacadeError,
+};
 use crate::stl::{self, Formula, ParseError, ParseOptions, Spec, Trace};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -90,12 +92,13 @@ extern "C" {
     pub type ParseOptionsJs;
 }
 
-fn parse_spec(src: &str, options: Option<ParseOptionsJs>) -> Result<Spec, FacadeError> {
+fn parse_spec(src: &JsValue, options: Option<ParseOptionsJs>) -> Result<Spec, FacadeError> {
+    let src = string_arg(src, "src")?;
     let opts: ParseOptions = match options {
         Some(v) => from_js_or_default(&v.into(), "parse options")?,
         None => ParseOptions::default(),
     };
-    stl::parse(src, &opts).map_err(|e| parse_error(src, &e))
+    stl::parse(&src, &opts).map_err(|e| parse_error(&src, &e))
 }
 
 /// Parses an STL specification (`let` definitions, `[delta = ..]` annotations, then the
@@ -103,11 +106,15 @@ fn parse_spec(src: &str, options: Option<ParseOptionsJs>) -> Result<Spec, Facade
 /// optional).
 ///
 /// # Errors
-/// Throws `{ kind: "parse", message, span }` pointing at the mistake, or
-/// `{ kind: "json" }` for malformed options.
+/// Throws `{ kind: "parse", message, span }` pointing at the mistake,
+/// `{ kind: "json" }` for malformed options, `{ kind: "input" }` when `src` is not a
+/// string.
 #[wasm_bindgen(js_name = parse, unchecked_return_type = "ParsedSpec")]
-pub fn parse(src: &str, options: Option<ParseOptionsJs>) -> Result<JsValue, JsValue> {
-    let spec = parse_spec(src, options)?;
+pub fn parse(
+    #[wasm_bindgen(unchecked_param_type = "string")] src: JsValue,
+    options: Option<ParseOptionsJs>,
+) -> Result<JsValue, JsValue> {
+    let spec = parse_spec(&src, options)?;
     let nnf = spec.formula.nnf();
     let (names, dt) = (&spec.variables, spec.dt);
     let parsed = ParsedSpec {
@@ -150,60 +157,86 @@ pub struct RobustnessResult {
     pub signal: Vec<f64>,
 }
 
-/// Reorders the trace's columns into the spec's variable order (by name).
+/// The trace with its columns reordered: the spec's variables first (by name, in the
+/// spec's order, so predicate indices refer to them), then the trace's other columns
+/// (they keep the number of steps when the formula has no variable).
 fn trace_for(spec: &Spec, input: TraceInput) -> Result<Trace, FacadeError> {
+    let bad =
+        |field: &str, message: String| Err(FacadeError::new("input", message).with_field(field));
     let n_in = input.variables.len();
-    if n_in == 0 || !input.data.len().is_multiple_of(n_in) {
-        return Err(FacadeError::new(
-            "input",
-            format!(
-                "trace.data has {} numbers, not a multiple of the {} variables",
-                input.data.len(),
-                n_in
-            ),
-        )
-        .with_field("trace.data"));
+    if n_in == 0 {
+        return bad(
+            "trace.variables",
+            "a trace needs at least one variable".into(),
+        );
     }
-    let mut columns = Vec::with_capacity(spec.variables.len());
+    if !input.data.len().is_multiple_of(n_in) {
+        let n = input.data.len();
+        return bad(
+            "trace.data",
+            format!("trace.data has {n} numbers, not a multiple of the {n_in} variables"),
+        );
+    }
+    let mut position = std::collections::HashMap::with_capacity(n_in);
+    for (c, name) in input.variables.iter().enumerate() {
+        if position.insert(name.as_str(), c).is_some() {
+            return bad(
+                "trace.variables",
+                format!("the trace names column `{name}` twice"),
+            );
+        }
+    }
+    let mut columns = Vec::with_capacity(n_in);
+    let mut used = vec![false; n_in];
     for name in &spec.variables {
-        let col = input
-            .variables
-            .iter()
-            .position(|v| v == name)
-            .ok_or_else(|| {
-                FacadeError::new("input", format!("the trace has no column `{name}`"))
-                    .with_field("trace.variables")
-            })?;
-        columns.push(col);
+        match position.get(name.as_str()) {
+            Some(&c) => {
+                columns.push(c);
+                used[c] = true;
+            }
+            None => {
+                return bad(
+                    "trace.variables",
+                    format!("the trace has no column `{name}`"),
+                )
+            }
+        }
     }
-    let steps = input.data.len() / n_in;
-    let mut data = Vec::with_capacity(steps * columns.len());
-    for row in input.data.chunks(n_in).take(steps) {
-        data.extend(columns.iter().filter_map(|&c| row.get(c).copied()));
-    }
-    Ok(Trace {
-        variables: spec.variables.clone(),
-        data,
-    })
+    columns.extend((0..n_in).filter(|&c| !used[c]));
+    let variables: Vec<String> = columns
+        .iter()
+        .map(|&c| input.variables[c].clone())
+        .collect();
+    let data = input
+        .data
+        .chunks_exact(n_in)
+        .flat_map(|row| columns.iter().map(move |&c| row[c]))
+        .collect();
+    Trace::new(variables, data)
+        .map_err(|e| FacadeError::new("input", format!("trace: {e}")).with_field("trace.data"))
 }
 
 /// Evaluates the specification `src` on `trace` (`{ variables, data }`, row-major) at
-/// step `t` (0 when omitted): satisfaction, robustness and the robustness signal.
+/// step `t` (0 when omitted): satisfaction, robustness (`±Infinity` for a formula decided
+/// by `true`/`false` alone) and the robustness signal.
 ///
 /// # Errors
-/// Parse errors as in [`parse`]; `{ kind: "input" }` for a malformed trace;
-/// `{ kind: "eval" }` when the trace is too short for the formula at `t`.
+/// Parse errors as in [`parse`]; `{ kind: "input" }` for a malformed trace (a repeated
+/// column name included) or a `t` that is not a whole number `>= 0`; `{ kind: "eval" }`
+/// when the trace is too short for the formula at `t`.
 #[wasm_bindgen(js_name = robustness, unchecked_return_type = "RobustnessResult")]
 pub fn robustness(
-    src: &str,
+    #[wasm_bindgen(unchecked_param_type = "string")] src: JsValue,
     #[wasm_bindgen(unchecked_param_type = "TraceInput")] trace: JsValue,
-    t: Option<usize>,
-    options: Option<ParseOptionsJs>,
+    #[wasm_bindgen(unchecked_optional_param_type = "number")] t: Option<JsValue>,
+    #[wasm_bindgen(unchecked_optional_param_type = "ParseOptions | null")] options: Option<
+        ParseOptionsJs,
+    >,
 ) -> Result<JsValue, JsValue> {
-    let spec = parse_spec(src, options)?;
+    let spec = parse_spec(&src, options)?;
+    let t = optional_index_arg(&t, "t", usize::MAX)?.unwrap_or(0);
     let input: TraceInput = from_js(&trace, "trace")?;
     let trace = trace_for(&spec, input)?;
-    let t = t.unwrap_or(0);
     let eval = |e: stl::EvalError| FacadeError::new("eval", e.to_string());
     let result = RobustnessResult {
         satisfied: stl::satisfied(&spec.formula, &trace, t).map_err(eval)?,

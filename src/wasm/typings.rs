@@ -1,20 +1,34 @@
 //! TypeScript declarations of the values that cross the boundary (appended to the
 //! generated `riskstl.d.ts`), so the package's result types are real types, not `any`.
+//!
+//! Written by hand and checked against the values the package really produces:
+//! `tests/e2e/typings.test.mjs` serialises every function's result and every kind of
+//! thrown error into a TypeScript file typed with these declarations and compiles it with
+//! `tsc --strict` (object literals: a field the declarations lack is an error, a
+//! required field the value lacks is an error), and checks that `RiskstlError["kind"]`
+//! is exactly the set of kinds thrown ([`super::convert::ERROR_KINDS`]).
 
 use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_STL: &str = r#"
+/** Which stage failed. */
+export type RiskstlErrorKind =
+  "parse" | "json" | "scenario" | "eval" | "risk" | "sim" | "cancelled" | "plot" | "input";
+
 /** Thrown by every function on bad input (a plain object, not an Error instance). */
 export interface RiskstlError {
-  /** "parse" | "json" | "scenario" | "eval" | "risk" | "sim" | "plot" | "input" */
-  kind: string;
+  kind: RiskstlErrorKind;
   message: string;
   /** UTF-16 offsets into the text that was passed in; 1-based line and column. */
   span?: { start: number; end: number; line: number; column: number };
-  /** Path of the offending scenario field, e.g. "agents[1].initial_state". */
+  /** Path of the offending scenario field (e.g. "agents[1].initial_state") or the name of
+   * the offending argument. */
   field?: string;
 }
+
+/** A 64-bit seed: a number up to 2**53 - 1, beyond that its decimal digits. */
+export type Seed = number | string;
 
 /** Options of parse(); every field is optional. */
 export interface ParseOptions {
@@ -60,6 +74,7 @@ export interface TraceInput {
 
 export interface RobustnessResult {
   satisfied: boolean;
+  /** Infinity / -Infinity when `true` / `false` alone decide the formula. */
   robustness: number;
   signal: number[];
 }
@@ -169,7 +184,7 @@ export interface Scenario {
   cost: CostSpec;
   solver?: BnbSettings;
   runs?: number;
-  seed?: number;
+  seed?: Seed;
 }
 
 export interface CheckInfo {
@@ -184,7 +199,7 @@ export interface ScenarioSummary {
   /** len(phi) in control steps. */
   horizon: number;
   runs: number;
-  seed: number;
+  seed: Seed;
   definitions: DefinitionInfo[];
   predicates: PredicateInfo[];
   checks: CheckInfo[];
@@ -213,12 +228,14 @@ export interface StepRecord {
   solve_ms: number;
   nodes: number;
   warm_start: boolean;
+  /** Step 0 was shared from another run (same initial state; not solved again). */
+  reused: boolean;
   input: number[];
 }
 
 export interface RunResult {
   run: number;
-  seed: number;
+  seed: Seed;
   controller: ControllerKind;
   satisfied: boolean;
   robustness: number;
