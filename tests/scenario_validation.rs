@@ -216,7 +216,11 @@ fn paper_preset_matches_the_issue() {
 #[test]
 fn seeds_beyond_2_53_are_strings_in_json_and_round_trip() {
     let mut v = serde_json::to_value(paper()).expect("serialise");
-    assert_eq!(v["seed"], serde_json::json!(1), "a small seed stays a number");
+    assert_eq!(
+        v["seed"],
+        serde_json::json!(1),
+        "a small seed stays a number"
+    );
     for (given, want) in [
         (serde_json::json!("18446744073709551615"), Some(u64::MAX)),
         (serde_json::json!(9007199254740991u64), Some((1 << 53) - 1)),
@@ -233,8 +237,14 @@ fn seeds_beyond_2_53_are_strings_in_json_and_round_trip() {
     let mut s = paper();
     s.seed = u64::MAX;
     let text = s.to_json().expect("json");
-    assert!(text.contains("\"seed\": \"18446744073709551615\""), "{text}");
+    assert!(
+        text.contains("\"seed\": \"18446744073709551615\""),
+        "{text}"
+    );
     assert_eq!(Scenario::from_json(&text).expect("reads back"), s);
     s.seed = 1 << 53;
-    assert!(s.to_json().expect("json").contains("\"seed\": \"9007199254740992\""));
+    assert!(s
+        .to_json()
+        .expect("json")
+        .contains("\"seed\": \"9007199254740992\""));
 }
