@@ -57,18 +57,18 @@ fn every_instance_is_a_deterministic_double_integrator_of_horizon_t() {
     for set in [Set::Full, Set::Fixtures] {
         for i in set.instances() {
             let p = prepare(&i);
-            assert_eq!(p.steps, i.t, "{}", i.name());
-            assert_eq!(p.system.variables, ["x", "y", "vx", "vy"]);
-            assert!(p.disturbance.is_none() && p.ratio == 1);
+            assert_eq!(p.problem.mpc.steps, i.t, "{}", i.name());
+            assert_eq!(p.problem.system.variables, ["x", "y", "vx", "vy"]);
+            assert!(p.problem.disturbance.is_none() && p.problem.ratio == 1);
             // p+ = p + v, v+ = v + u, from rest
             let x = nalgebra::DVector::from_vec(vec![1.0, 2.0, 0.5, -0.25]);
             let u = nalgebra::DVector::from_vec(vec![0.5, -0.5]);
             let w = nalgebra::DVector::zeros(4);
-            let next = p.system.step(0, &x, &u, &w);
+            let next = p.problem.system.step(0, &x, &u, &w);
             assert_eq!(next.as_slice(), [1.5, 1.75, 1.0, -0.75]);
-            assert_eq!(p.x0[2..], [0.0, 0.0]);
+            assert_eq!(p.problem.x0[2..], [0.0, 0.0]);
             let weight = if i.cost == Cost::InputL1 { 1.0 } else { 0.0 };
-            assert_eq!(p.cost.input_l1, weight, "{}", i.name());
+            assert_eq!(p.problem.mpc.cost.input_l1, weight, "{}", i.name());
         }
     }
 }
@@ -89,7 +89,7 @@ fn trace(n: usize, at: impl Fn(usize) -> (f64, f64)) -> Trace {
 
 fn sat(i: Instance, at: impl Fn(usize) -> (f64, f64)) -> bool {
     let p = prepare(&i);
-    satisfied(&p.formula, &trace(i.t + 1, at), 0).expect("long enough")
+    satisfied(&p.problem.mpc.formula, &trace(i.t + 1, at), 0).expect("long enough")
 }
 
 #[test]
@@ -204,7 +204,7 @@ fn random_multitarget_is_seeded_and_leaves_the_start_free() {
     let at = |seed| Instance::new(Family::RandomMultiTarget, 10, Cost::InputL1).seeded(seed);
     assert_eq!(at(7).scenario_json(), at(7).scenario_json());
     let formulas: Vec<String> = (1..=5)
-        .map(|s| prepare(&at(s)).formula.to_string())
+        .map(|s| prepare(&at(s)).problem.mpc.formula.to_string())
         .collect();
     for (a, fa) in formulas.iter().enumerate() {
         for fb in &formulas[a + 1..] {
