@@ -432,7 +432,8 @@ def closed_loop_table(rows):
             lines.append(f"| {r['name']} | {r['error']} |||||||")
             continue
         kinds = ", ".join(f"{k} {v}" for k, v in sorted(r["fallback_kinds"].items()))
-        exc = "-" if r["excess"] is None else f"{100 * r['excess']:+.2f}%"
+        exc = "-" if r["excess"] is None else \
+            "0.00%" if abs(r["excess"]) < 5e-5 else f"{100 * r['excess']:+.2f}%"
         opt = "-" if r["first_step_optimum"] is None else f"{r['first_step_optimum']:.4f}"
         lines.append(f"| {r['name']} | {r['steps']} | {r['fallbacks']}"
                      f"{f' ({kinds})' if kinds else ''} | {r['limit_steps']} "
@@ -448,6 +449,10 @@ def closed_loop_table(rows):
                  f"{len(off)} of {sum(1 for r in ok if r['excess'] is not None)} sum-|u| "
                  f"runs off the first step's optimum by more than 0.1%; "
                  f"{sum(1 for r in ok if not r['satisfied'])} runs violate the formula.")
+    differ = [r["name"] for r in ok if not r["tightened_identical"]]
+    if differ:
+        lines.append(f"The tightened run differs from the nominal one (no disturbance: it "
+                     f"should not) in {', '.join(differ)}.")
     return "\n".join(lines) + "\n"
 
 
