@@ -6,6 +6,21 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The feasibility tolerance, one for the whole MILP layer (absolute, on row activities
+/// and variable bounds): the encoder's folds and big-M room, presolve, propagation and
+/// the simplex all accept a value within `FEAS_TOL` of a bound as on the bound's side.
+/// See docs/milp.md, "Tolerance policy".
+pub const FEAS_TOL: f64 = 1e-6;
+
+/// Bounds and row sides whose magnitude is at least this are infinite (HiGHS's rule);
+/// smaller ones are finite. One rule everywhere: the model, MPS, presolve and simplex.
+pub const INFINITE_BOUND: f64 = 1e20;
+
+/// Whether `v` counts as an infinite bound (`|v| >= INFINITE_BOUND`).
+pub fn is_inf(v: f64) -> bool {
+    v.abs() >= INFINITE_BOUND
+}
+
 /// Errors of the MILP layer.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
