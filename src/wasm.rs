@@ -38,6 +38,7 @@
 
 pub mod convert;
 pub mod experiment;
+pub mod figures;
 pub mod spec;
 mod typings;
 

@@ -1,7 +1,8 @@
 // A pool of simulation workers (worker.js). `runAll` hands out run indices one at a time
 // to idle workers (runs split by index, so the result of run i does not depend on which
 // worker ran it), reports progress, and returns the runs of each kind ordered by index.
-// `cancel` stops handing out work and terminates busy workers immediately.
+// `cancel` stops handing out work and terminates busy workers immediately; the runs
+// finished by then are kept (partial results).
 
 export function defaultWorkerCount() {
   const cores = navigator.hardwareConcurrency || 1;
@@ -43,7 +44,8 @@ export class WorkerPool {
 
   /**
    * Runs `runs` runs of each kind in `kinds`. onProgress(done, total) after every run.
-   * Resolves to { kind: RunResult[] } (ordered by run index), or null when cancelled.
+   * Resolves to { results: { kind: RunResult[] }, cancelled } (ordered by run index;
+   * when cancelled, only the runs that finished, still in index order).
    */
   runAll(kinds, runs, onProgress) {
     this.cancelled = false;
@@ -54,13 +56,14 @@ export class WorkerPool {
     let done = 0;
     let next = 0;
     let job = 0;
+    const finished = () => Object.fromEntries(kinds.map((k) => [k, results[k].filter(Boolean)]));
     return new Promise((resolve, reject) => {
-      this.finish = resolve;
+      this.finish = () => resolve({ results: finished(), cancelled: true });
       const dispatch = (w) => {
         if (this.cancelled) return;
         if (next >= total) {
           w.busy = false;
-          if (this.workers.every((x) => !x.busy)) resolve(results);
+          if (this.workers.every((x) => !x.busy)) resolve({ results, cancelled: false });
           return;
         }
         const t = tasks[next++];
@@ -90,14 +93,16 @@ export class WorkerPool {
         };
         dispatch(w);
       }
-      if (total === 0) resolve(results);
+      if (total === 0) resolve({ results, cancelled: false });
     });
   }
 
-  /** Stops the current runAll (it resolves to null) and terminates busy workers. */
+  /** Stops the current runAll (it resolves with the finished runs and `cancelled`) and
+   * terminates busy workers. */
   cancel() {
     this.stop(false);
-    if (this.finish) this.finish(null);
+    if (this.finish) this.finish();
+    this.finish = null;
   }
 
   /** Stops handing out work; terminates busy workers (all workers when `all`). */

@@ -9,7 +9,7 @@ function esc(s) {
   return String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' })[c]);
 }
 
-function rows(reports) {
+function rows(reports, dt) {
   const first = reports[0];
   const out = [];
   out.push(['Specification satisfied', (r) => `${r.satisfied}/${r.runs} <span class="ci">${ci(r.satisfied_ci)}</span>`]);
@@ -18,31 +18,33 @@ function rows(reports) {
   }
   for (const [name, v0] of Object.entries(first.violation_rate ?? {})) {
     out.push([
-      `<code>${esc(name)}</code> violated (δ = ${v0.delta})`,
+      `<code>${esc(name)}</code> violated (δ = ${v0.delta}; ${v0.kind === 'per-run' ? 'per run: once per run' : 'per step: worst checked step'})`,
       (r) => {
         const v = r.violation_rate[name];
         if (!v) return '—';
         const cls = v.within_delta ? 'good' : 'bad';
         const mark = v.within_delta ? '≤ δ' : '> δ';
-        return `<span class="${cls}">${fmt(v.rate, 3)} ${mark}</span> <span class="ci">${ci(v.ci)}</span> at step ${v.step}`;
+        const when = Number.isFinite(dt) ? `at t = ${fmt(v.step * dt, 2)} s` : `at step ${v.step}`;
+        return `<span class="${cls}">${fmt(v.rate, 3)} ${mark}</span> <span class="ci">${ci(v.ci)}</span> ${when}`;
       },
     ]);
   }
   out.push(['Fallback steps (runs)', (r) => `${r.fallbacks} (${r.runs_with_fallback})`]);
   out.push(['Solve time ms: median / p95 / max', (r) => `${fmt(r.solve_ms.median, 1)} / ${fmt(r.solve_ms.p95, 1)} / ${fmt(r.solve_ms.max, 1)} (${r.solve_ms.count} solves)`]);
   out.push(['B&amp;B nodes: median / p95 / max', (r) => `${fmt(r.nodes.median, 0)} / ${fmt(r.nodes.p95, 0)} / ${fmt(r.nodes.max, 0)}`]);
-  out.push(['Robustness: median / mean', (r) => `${fmt(r.robustness.median, 3)} / ${fmt(r.robustness.mean, 3)}`]);
+  out.push(['Robustness of φ: median over runs', (r) => fmt(r.robustness.median, 3)]);
   return out;
 }
 
-/** Renders the summary of `results` into `el`; `mode` is both | nominal | tightened. */
-export function renderSummary(el, results, mode) {
+/** Renders the summary of `results` into `el`; `mode` is both | nominal | tightened;
+ * `dt` (the control period, s) turns steps into times. */
+export function renderSummary(el, results, mode, dt) {
   const cols = [];
   if (mode !== 'tightened') cols.push(['Type 1 (nominal)', results.nominal]);
   if (mode !== 'nominal') cols.push(['Type 2 (risk-tightened)', results.tightened]);
   const head = cols.map(([t]) => `<th scope="col">${t}</th>`).join('');
-  const body = rows(cols.map(([, r]) => r))
+  const body = rows(cols.map(([, r]) => r), dt)
     .map(([label, cell]) => `<tr><th scope="row">${label}</th>${cols.map(([, r]) => `<td>${cell(r)}</td>`).join('')}</tr>`)
     .join('');
-  el.innerHTML = `<div class="table-scroll"><table><caption>Monte Carlo summary (95% Wilson intervals in brackets)</caption><thead><tr><th scope="col"></th>${head}</tr></thead><tbody>${body}</tbody></table></div>`;
+  el.innerHTML = `<div class="table-scroll"><table><caption>Monte Carlo summary${results.partial ? ` — partial: ${results.partial.done} of ${results.partial.total} runs` : ''} (95% Wilson intervals in brackets)</caption><thead><tr><th scope="col"></th>${head}</tr></thead><tbody>${body}</tbody></table></div>`;
 }

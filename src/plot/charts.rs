@@ -223,3 +223,248 @@ pub fn margins_svg(p: &Prepared, margins: &[MarginEntry]) -> Result<String, Plot
     }
     Ok(svg)
 }
+
+/// Linear-interpolated quantile `q` of `values` (sorted here; NaN dropped).
+pub fn quantile_of(values: &[f64], q: f64) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        return None;
+    }
+    let h = q.clamp(0.0, 1.0) * (n - 1) as f64;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    if v[lo] == v[hi] {
+        return Some(v[lo]);
+    }
+    Some(v[lo] + (h - lo as f64) * (v[hi] - v[lo]))
+}
+
+/// The robustness over time of one risk-bounded definition across runs.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TimeSeries {
+    /// The definition.
+    pub name: String,
+    /// Its δ.
+    pub delta: f64,
+    /// Time of each control step, seconds.
+    pub t: Vec<f64>,
+    /// Median robustness over runs at each step (null where undefined).
+    pub median: Vec<Option<f64>>,
+    /// δ-quantile at each step.
+    pub lower: Vec<Option<f64>>,
+    /// (1 − δ)-quantile at each step.
+    pub upper: Vec<Option<f64>>,
+    /// The Lemma 1 margin of the definition's predicates (the largest) at each prediction
+    /// step of the plan made at step 0 (empty for the nominal controller).
+    pub margin: Vec<f64>,
+}
+
+/// Robustness of `formula` at every control step of `run` (None where undefined).
+pub fn robustness_over_time(
+    p: &Prepared,
+    run: &RunResult,
+    formula: &crate::stl::Formula,
+) -> Vec<Option<f64>> {
+    let trace = Trace {
+        variables: p.problem.system.variables.clone(),
+        data: run.states.iter().flatten().copied().collect(),
+    };
+    (0..run.states.len())
+        .map(|t| robustness(formula, &trace, t).ok().filter(|v| !v.is_nan()))
+        .collect()
+}
+
+/// The time series of every risk-bounded definition (the checks of the results) over
+/// `runs`; with `margins` the Lemma 1 margins of the tightened controller's first plan.
+pub fn time_series(p: &Prepared, runs: &[RunResult], margins: bool) -> Vec<TimeSeries> {
+    let dt = p.scenario.control_period;
+    let tightened = if margins {
+        p.problem.mpc.tightened(0).ok().flatten()
+    } else {
+        None
+    };
+    let mut out = Vec::new();
+    for check in &p.problem.checks {
+        let Some(def) = p.spec.definitions.iter().find(|d| d.name == check.name) else {
+            continue;
+        };
+        let f = def.formula.nnf();
+        let per_run: Vec<Vec<Option<f64>>> = runs
+            .iter()
+            .map(|r| robustness_over_time(p, r, &f))
+            .collect();
+        let steps = per_run.iter().map(Vec::len).max().unwrap_or(0);
+        let at = |t: usize| -> Vec<f64> {
+            per_run
+                .iter()
+                .filter_map(|v| v.get(t).copied().flatten())
+                .collect()
+        };
+        let q = |t: usize, q: f64| quantile_of(&at(t), q);
+        let margin = tightened
+            .as_ref()
+            .map(|tf| {
+                let preds: Vec<_> = tf
+                    .formula
+                    .predicates()
+                    .into_iter()
+                    .filter(|(pr, _)| pr.origin.as_deref() == Some(check.name.as_str()))
+                    .map(|(pr, _)| pr.clone())
+                    .collect();
+                (0..steps)
+                    .map(|t| {
+                        preds
+                            .iter()
+                            .map(|pr| pr.margin_at(t))
+                            .fold(f64::NEG_INFINITY, f64::max)
+                    })
+                    .filter(|m| m.is_finite())
+                    .collect()
+            })
+            .unwrap_or_default();
+        out.push(TimeSeries {
+            name: check.name.clone(),
+            delta: check.delta,
+            t: (0..steps).map(|t| t as f64 * dt).collect(),
+            median: (0..steps).map(|t| q(t, 0.5)).collect(),
+            lower: (0..steps).map(|t| q(t, check.delta)).collect(),
+            upper: (0..steps).map(|t| q(t, 1.0 - check.delta)).collect(),
+            margin,
+        });
+    }
+    out
+}
+
+/// Height of one time-plot panel.
+const TIME_PANEL_H: u32 = 270;
+
+/// The time plot: one panel per risk-bounded definition, stacked, `width` pixels wide:
+/// the median robustness over `runs`, the band between the δ- and (1 − δ)-quantiles, the
+/// zero line and (with `margins`, for the tightened controller) the Lemma 1 margin of the
+/// definition's predicates at each prediction step. With one run its robustness is drawn
+/// instead of the band.
+///
+/// # Errors
+/// [`PlotError`] if drawing fails.
+pub fn time_plot_svg(
+    p: &Prepared,
+    runs: &[RunResult],
+    margins: bool,
+    width: u32,
+    title: &str,
+) -> Result<String, PlotError> {
+    let series = time_series(p, runs, margins);
+    let width = width.clamp(240, 2000);
+    let n = series.len().max(1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, TIME_PANEL_H * n as u32 + 30))
+            .into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (head, body) = root.split_vertically(30);
+        head.draw_text(
+            title,
+            &TextStyle::from(("sans-serif", 20).into_font()).color(&BLACK),
+            (10, 6),
+        )
+        .map_err(err)?;
+        if series.is_empty() {
+            body.draw_text(
+                "no risk-bounded definition to plot",
+                &TextStyle::from(("sans-serif", 16).into_font()).color(&BLACK),
+                (10, 10),
+            )
+            .map_err(err)?;
+        }
+        let areas = body.split_evenly((n, 1));
+        for (area, s) in areas.iter().zip(&series) {
+            let xr = (0.0, s.t.last().copied().unwrap_or(1.0).max(1e-9));
+            let ys = s
+                .lower
+                .iter()
+                .chain(&s.upper)
+                .chain(&s.median)
+                .filter_map(|v| *v)
+                .chain(s.margin.iter().copied())
+                .chain([0.0]);
+            let yr = finite_range(ys);
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("{} (δ = {}): robustness over time", s.name, s.delta),
+                    ("sans-serif", 17),
+                )
+                .margin(8)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(6)
+                .y_labels(5)
+                .label_style(("sans-serif", super::experiment::TICK_FONT))
+                .axis_desc_style(("sans-serif", 16))
+                .x_desc("t [s]")
+                .y_desc("robustness")
+                .draw()
+                .map_err(err)?;
+            let pts = |v: &[Option<f64>]| -> Vec<(f64, f64)> {
+                s.t.iter()
+                    .zip(v)
+                    .filter_map(|(t, y)| y.map(|y| (*t, y)))
+                    .collect()
+            };
+            if runs.len() > 1 {
+                let mut band = pts(&s.lower);
+                let mut up = pts(&s.upper);
+                up.reverse();
+                band.extend(up);
+                chart
+                    .draw_series(std::iter::once(Polygon::new(band, BLUE_.mix(0.2).filled())))
+                    .map_err(err)?
+                    .label(format!("{}–{} quantile band", s.delta, 1.0 - s.delta))
+                    .legend(|(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 16, y + 5)], BLUE_.mix(0.2).filled())
+                    });
+            }
+            chart
+                .draw_series(LineSeries::new(pts(&s.median), BLUE_.stroke_width(2)))
+                .map_err(err)?
+                .label(if runs.len() > 1 { "median" } else { "this run" })
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], BLUE_.stroke_width(2))
+                });
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(xr.0, 0.0), (xr.1, 0.0)],
+                    BLACK.stroke_width(1),
+                )))
+                .map_err(err)?
+                .label("zero")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
+            if !s.margin.is_empty() {
+                let m: Vec<(f64, f64)> =
+                    s.t.iter().copied().zip(s.margin.iter().copied()).collect();
+                chart
+                    .draw_series(DashedLineSeries::new(m, 5, 4, ORANGE_.stroke_width(2)))
+                    .map_err(err)?
+                    .label("Lemma 1 margin (plan of step 0)")
+                    .legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], ORANGE_.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font(("sans-serif", 16))
+                .border_style(BLACK.mix(0.3))
+                .background_style(WHITE.mix(0.85))
+                .draw()
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}

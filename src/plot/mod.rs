@@ -8,10 +8,18 @@
 pub mod charts;
 pub mod experiment;
 pub mod regions;
+pub mod sweep;
 
-pub use charts::{definition_robustness_svg, histogram, margins_svg, robustness_histogram_svg};
-pub use experiment::{experiment_svg, trajectories_svg};
+pub use charts::{
+    definition_robustness_svg, histogram, margins_svg, quantile_of, robustness_histogram_svg,
+    robustness_over_time, time_plot_svg, time_series, TimeSeries,
+};
+pub use experiment::{
+    draw_panel, experiment_svg, experiment_titles, panel_svg, trajectories_svg, workspace, Panel,
+    PanelInfo,
+};
 pub use regions::{regions, Region, RegionKind};
+pub use sweep::sweep_svg;
 
 /// Drawing failed.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -75,16 +75,20 @@ fn region_of(name: &str, f: &Formula, positions: &[[usize; 2]]) -> Option<Region
 }
 
 /// The boxes of all definitions (identical boxes, e.g. one obstacle avoided by two
-/// agents, appear once).
+/// agents, appear once, named by all their definitions: `avoid1, avoid2`).
 pub fn regions(p: &Prepared) -> Vec<Region> {
     let mut out: Vec<Region> = Vec::new();
     for def in &p.spec.definitions {
         if let Some(r) = region_of(&def.name, &def.formula.nnf(), &p.positions) {
-            if !out
-                .iter()
-                .any(|o| o.kind == r.kind && o.x == r.x && o.y == r.y)
+            match out
+                .iter_mut()
+                .find(|o| o.kind == r.kind && o.x == r.x && o.y == r.y)
             {
-                out.push(r);
+                Some(o) => {
+                    o.name.push_str(", ");
+                    o.name.push_str(&r.name);
+                }
+                None => out.push(r),
             }
         }
     }

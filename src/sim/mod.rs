@@ -24,6 +24,7 @@ pub mod problem;
 pub mod report;
 pub mod seed;
 pub mod stats;
+pub mod sweep;
 pub mod violations;
 
 pub use crate::mpc::ControllerKind;
@@ -35,6 +36,7 @@ pub use report::{
     aggregate, run_experiment, ExperimentResults, MonteCarloReport, ResultsSummary, ViolationStat,
 };
 pub use stats::{wilson, Summary, Z95};
+pub use sweep::{closed_loop_cost, run_sweep, sweep_point, Sweep, SweepPoint};
 pub use violations::{CheckKind, RiskCheck};
 
 /// Why a simulation, a Monte Carlo batch or an aggregation did not complete.

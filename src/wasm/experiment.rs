@@ -371,7 +371,12 @@ impl Experiment {
 }
 
 impl Experiment {
-    fn experiment(
+    /// The validated scenario (for the figure functions of [`super::figures`]).
+    pub(super) fn prepared(&self) -> &Prepared {
+        &self.prepared
+    }
+
+    pub(super) fn experiment(
         &self,
         nominal: &JsValue,
         tightened: &JsValue,

@@ -138,6 +138,8 @@ await t.run(`paper preset, ${RUNS} runs per type, seed ${SEED}: progress advance
   assert(lines >= 2 * 2 * RUNS, `at least one line per agent and run (${lines})`);
   const summary = await text('summary');
   assert(summary.includes('Specification satisfied') && summary.includes(`/${RUNS}`), 'summary table shown');
+  const compare = await text('paper-compare');
+  assert(compare.includes('16/100') && compare.includes('98/100') && compare.includes(`/${RUNS}`), `the paper's numbers beside ours: ${compare}`);
   webResult = await page.evaluate(() => window.riskstl.lastResult);
   assert(webResult && webResult.nominal.runs === RUNS && webResult.tightened.runs === RUNS, 'lastResult has both reports');
   await page.screenshot({ path: join(SHOTS, 'playground.png'), fullPage: true });
@@ -186,7 +188,8 @@ await t.run('Cancel stops a long run', async () => {
   assert(!(await page.isDisabled('[data-testid=run]')), 'Run enabled again');
   assert(await page.isDisabled('[data-testid=cancel]'), 'Cancel disabled again');
   const after = await page.evaluate(() => window.riskstl.lastResult);
-  assert(diffResults(before, after).length === 0, 'a cancelled run does not replace the last result');
+  // the finished runs are shown as partial results (tests/e2e/play.test.mjs checks them)
+  assert(after.partial ? after.partial.total === 400 : diffResults(before, after).length === 0, 'partial results or the last result');
   assert(errors.length === 0, errors.join('\n'));
 });
 

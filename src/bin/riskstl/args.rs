@@ -61,6 +61,11 @@ pub enum Command {
     /// written there as one set. Without --out nothing is written.
     #[command(visible_alias = "simulate")]
     Experiment(ExperimentArgs),
+    /// δ sweep of one risk-bounded definition: the tightened controller's Monte Carlo
+    /// at each δ (same seeds, common random numbers), the nominal controller once.
+    ///
+    /// Prints sweep.json on stdout; with --out DIR writes sweep.json and sweep.svg there.
+    Sweep(SweepArgs),
     /// Print a shell completion script, e.g. `riskstl completions bash > riskstl.bash`.
     Completions {
         /// The shell.
@@ -286,6 +291,28 @@ pub struct ExperimentArgs {
     pub run: RunArgs,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+/// `riskstl sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A preset name (`riskstl scenario list`) or a scenario file.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: PathBuf,
+    /// The risk-bounded definition whose δ is swept (a `violation_rate` key).
+    #[arg(long, value_name = "NAME")]
+    pub definition: String,
+    /// The risk bounds, comma-separated.
+    #[arg(long, value_name = "D1,D2,...", value_delimiter = ',', required = true, value_parser = probability, allow_negative_numbers = true)]
+    pub deltas: Vec<f64>,
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Write sweep.json and sweep.svg into DIR (created if missing; replaced together).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar (it is shown only when stderr is a terminal).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Which Monte Carlo runs: shared by the commands that run experiments.

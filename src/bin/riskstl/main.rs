@@ -12,6 +12,7 @@ mod cmd_milp;
 mod cmd_risk;
 mod cmd_scenario;
 mod cmd_stl;
+mod cmd_sweep;
 mod output;
 mod progress;
 
@@ -52,6 +53,7 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::Milp(command) => cmd_milp::run(command),
         Command::Scenario(command) => cmd_scenario::run(command),
         Command::Experiment(args) => cmd_experiment::run(args),
+        Command::Sweep(args) => cmd_sweep::run(args),
         Command::Completions { shell } => {
             let mut out = std::io::stdout().lock();
             clap_complete::generate(*shell, &mut Cli::command(), "riskstl", &mut out);
