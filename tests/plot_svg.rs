@@ -69,7 +69,7 @@ fn figure_has_two_panels_with_regions_trajectories_starts_and_a_legend() {
     // legend's start ring and end dot
     // (an end outside the frame is not drawn, and the panel then says so)
     let circles = count(&svg, "circle");
-    assert!(circles <= 2 * (2 + 2 * 2 + 2) && circles >= 2 * (2 + 2));
+    assert!((2 * (2 + 2)..=2 * (2 + 2 * 2 + 2)).contains(&circles));
     assert!(circles == 2 * (2 + 2 * 2 + 2) || svg.contains("leave the frame"));
     assert!(svg.contains("Type 1 (nominal)") && svg.contains("Type 2 (risk-tightened)"));
     assert_eq!(svg.matches("x [m]").count(), 2);

@@ -180,12 +180,10 @@ fn clip_segment(w: &Window, a: (f64, f64), b: (f64, f64)) -> Option<((f64, f64),
             }
         }
     }
-    (t0 <= t1).then(|| {
-        (
-            (a.0 + t0 * dx, a.1 + t0 * dy),
-            (a.0 + t1 * dx, a.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
 }
 
 /// A polyline cut into the pieces inside the window.

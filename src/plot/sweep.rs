@@ -80,7 +80,7 @@ pub fn sweep_svg(sweep: &Sweep, width: u32) -> Result<String, PlotError> {
                 hi = hi.max(dmax);
             }
             if k <= 1 {
-                hi = hi.min(1.0).max(0.05);
+                hi = hi.clamp(0.05, 1.0);
             }
             let hi = if hi > lo {
                 hi + (hi - lo) * 0.08

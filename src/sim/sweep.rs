@@ -62,9 +62,9 @@ pub struct Sweep {
     pub points: Vec<SweepPoint>,
 }
 
-/// The objective of the MPC evaluated on the realised closed loop: `input_l1 · Σ_t |u_t|₁
-/// + input_quadratic · Σ_t |u_t|² + Σ_goals weight · |x_T − point|₁` with the applied
-/// inputs and the realised state at each goal's step (the last control step by default).
+/// The objective of the MPC evaluated on the realised closed loop, with the applied
+/// inputs and the realised state at each goal's step (the last control step by default):
+/// `input_l1 · Σ_t |u_t|₁ + input_quadratic · Σ_t |u_t|² + Σ_goals weight · |x_T − point|₁`.
 pub fn closed_loop_cost(cost: &StlCost, run: &RunResult) -> f64 {
     let mut c = 0.0;
     for s in &run.steps {
