@@ -112,11 +112,12 @@ await t.run('run inspector: selector and click pick a run, highlighted in both p
     assert((await page.textContent(`[data-testid=panel-${kind}]`)).includes('run 1'), `run 1 highlighted in the ${kind} panel`);
   }
   assert(await page.$('[data-testid=run-time-plot] svg'), 'its own time plot');
-  // click the end point of nominal run 2's first agent
+  // click the middle point of nominal run 2's first agent
   const nominal = await page.evaluate(() => window.riskstl.lastRuns.nominal);
-  const target = nominal[2].fine_states[nominal[2].fine_states.length - 1];
+  const target = nominal[2].fine_states[Math.floor(nominal[2].fine_states.length / 2)];
   const clicked = await page.evaluate(([x, y]) => {
     const div = document.querySelector('[data-testid=panel-nominal]');
+    div.scrollIntoView({ block: 'center' });
     const svg = div.querySelector('svg');
     const pn = window.riskstl.panels.find((p) => p.kind === 'nominal');
     const [l, t, r, b] = pn.info.frame;
