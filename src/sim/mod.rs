@@ -17,19 +17,22 @@
 //! [`run_monte_carlo`] / [`run_experiment`]) solves it once per controller type
 //! ([`first_step`]).
 
+pub mod aggregate;
 pub mod closed_loop;
 pub mod first_step;
 pub mod monte_carlo;
 pub mod problem;
 pub mod report;
 pub mod seed;
+pub mod shard;
 pub mod stats;
 pub mod violations;
 
 pub use crate::mpc::ControllerKind;
+pub use aggregate::{Aggregator, RunStats, Solve, EXACT_SOLVE_TIMES};
 pub use closed_loop::{run_closed_loop, run_seed, Plant, RunResult};
 pub use first_step::FIRST_STEP_NODE_FACTOR;
-pub use monte_carlo::{run_monte_carlo, MonteCarlo, MAX_RUNS};
+pub use monte_carlo::{run_monte_carlo, MonteCarlo, RunsJson, FIGURE_RUNS, MAX_RUNS};
 pub use problem::{step_problem, ClosedLoopProblem};
 pub use report::{
     aggregate, run_experiment, ExperimentResults, MonteCarloReport, ResultsSummary, ViolationStat,
@@ -71,6 +74,9 @@ pub enum SimError {
     /// A step problem could not be built.
     #[error(transparent)]
     Mpc(#[from] crate::mpc::MpcError),
+    /// Writing the runs out (a sink of [`MonteCarlo::experiment_streaming`]) failed.
+    #[error("cannot write the runs: {0}")]
+    Output(String),
     /// A run given for aggregation does not belong to the problem or the controller.
     #[error("runs[{position}] {reason}")]
     InvalidRun {

@@ -1,15 +1,18 @@
-//! Aggregation of runs into a [`MonteCarloReport`] and the two-controller experiment.
+//! Aggregation of runs into a [`MonteCarloReport`] (through [`Aggregator`]) and the
+//! two-controller experiment.
 
+use super::aggregate::Aggregator;
 use super::closed_loop::RunResult;
 use super::first_step::FirstStepCache;
-use super::monte_carlo::batch;
+use super::monte_carlo::for_each_run;
 use super::problem::ClosedLoopProblem;
-use super::stats::{wilson, Summary};
+use super::stats::Summary;
 use super::violations::CheckKind;
 use super::SimError;
-use crate::mpc::{ControllerKind, StepRecord};
+use crate::mpc::ControllerKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::ops::Range;
 
 /// Empirical violation frequency of one risk-bounded part against its δ.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -119,69 +122,9 @@ pub fn aggregate(
     runs: &[RunResult],
 ) -> Result<MonteCarloReport, SimError> {
     check_runs(p, kind, runs)?;
-    let n = runs.len();
-    let satisfied = runs.iter().filter(|r| r.satisfied).count();
-    let mut subformulas = BTreeMap::new();
-    let mut subformulas_ci = BTreeMap::new();
-    for def in &p.subformulas {
-        let k = runs.iter().filter(|r| r.subformulas[&def.name]).count();
-        subformulas.insert(def.name.clone(), k);
-        subformulas_ci.insert(def.name.clone(), wilson(k, n));
-    }
-    let mut violation_rate = BTreeMap::new();
-    for (g, check) in p.checks.iter().enumerate() {
-        let units = check.units.len();
-        let counts: Vec<usize> = (0..units)
-            .map(|j| runs.iter().filter(|r| r.violations[g][j]).count())
-            .collect();
-        let (worst, &k) = counts
-            .iter()
-            .enumerate()
-            .max_by_key(|&(j, c)| (*c, std::cmp::Reverse(j)))
-            .unwrap_or((0, &0));
-        let rate = if n == 0 { 0.0 } else { k as f64 / n as f64 };
-        let total: usize = counts.iter().sum();
-        violation_rate.insert(
-            check.name.clone(),
-            ViolationStat {
-                delta: check.delta,
-                kind: check.kind,
-                rate,
-                ci: wilson(k, n),
-                step: check.units.get(worst).map(|u| u.1).unwrap_or(0),
-                mean_rate: if n * units == 0 {
-                    0.0
-                } else {
-                    total as f64 / (n * units) as f64
-                },
-                checks: units,
-                within_delta: rate <= check.delta,
-            },
-        );
-    }
-    // Step 0 is one solve shared by all runs (same known initial state): it is counted
-    // once, from the first run, whichever run (or worker) actually computed it, so the
-    // statistics do not depend on how the runs were split between threads or workers.
-    let solves: Vec<&StepRecord> = runs
-        .iter()
-        .enumerate()
-        .flat_map(|(i, r)| r.steps.iter().filter(move |s| s.t != 0 || i == 0))
-        .filter(|s| s.status.is_some())
-        .collect();
-    Ok(MonteCarloReport {
-        controller: kind,
-        runs: n,
-        satisfied,
-        satisfied_ci: wilson(satisfied, n),
-        subformulas,
-        subformulas_ci,
-        violation_rate,
-        fallbacks: runs.iter().map(|r| r.fallbacks).sum(),
-        runs_with_fallback: runs.iter().filter(|r| r.fallbacks > 0).count(),
-        solve_ms: Summary::of(&solves.iter().map(|s| s.solve_ms).collect::<Vec<_>>()),
-        nodes: Summary::of(&solves.iter().map(|s| s.nodes as f64).collect::<Vec<_>>()),
-        robustness: Summary::of(&runs.iter().map(|r| r.robustness).collect::<Vec<_>>()),
-    })
+    let mut a = Aggregator::new(p, kind);
+    runs.iter().for_each(|r| a.push_run(p, r));
+    Ok(a.report())
 }
 
 /// The content of `results.json`: one report per controller type.
@@ -237,18 +180,43 @@ pub(crate) fn experiment_with(
     runs: usize,
     progress: &mut dyn FnMut(usize) -> bool,
 ) -> Result<ExperimentResults, SimError> {
-    let nominal_runs = batch(p, cache, ControllerKind::Nominal, 0..runs, progress)?;
-    let mut offset = |done: usize| progress(runs + done);
-    let tightened_runs =
-        batch(p, cache, ControllerKind::Tightened, 0..runs, &mut offset).map_err(|e| match e {
+    experiment_streaming(p, cache, 0..runs, usize::MAX, &mut |_| Ok(()), progress)
+}
+
+pub(crate) fn experiment_streaming(
+    p: &ClosedLoopProblem,
+    cache: &FirstStepCache,
+    runs: Range<usize>,
+    keep: usize,
+    sink: &mut dyn FnMut(&RunResult) -> Result<(), SimError>,
+    progress: &mut dyn FnMut(usize) -> bool,
+) -> Result<ExperimentResults, SimError> {
+    let n = runs.len();
+    let mut one = |kind: ControllerKind, offset: usize, progress: &mut dyn FnMut(usize) -> bool| {
+        let mut agg = Aggregator::new(p, kind);
+        let mut kept = Vec::with_capacity(keep.min(n));
+        let mut shifted = |done: usize| progress(offset + done);
+        for_each_run(p, cache, kind, runs.clone(), &mut shifted, &mut |r| {
+            agg.push_run(p, &r);
+            sink(&r)?;
+            if kept.len() < keep {
+                kept.push(r);
+            }
+            Ok(())
+        })
+        .map_err(|e| match e {
             SimError::Cancelled { completed } => SimError::Cancelled {
-                completed: runs + completed,
+                completed: offset + completed,
             },
             other => other,
         })?;
+        Ok::<_, SimError>((agg.report(), kept))
+    };
+    let (nominal, nominal_runs) = one(ControllerKind::Nominal, 0, progress)?;
+    let (tightened, tightened_runs) = one(ControllerKind::Tightened, n, progress)?;
     Ok(ExperimentResults {
-        nominal: aggregate(p, ControllerKind::Nominal, &nominal_runs)?,
-        tightened: aggregate(p, ControllerKind::Tightened, &tightened_runs)?,
+        nominal,
+        tightened,
         nominal_runs,
         tightened_runs,
     })

@@ -61,6 +61,13 @@ pub enum Command {
     /// written there as one set. Without --out nothing is written.
     #[command(visible_alias = "simulate")]
     Experiment(ExperimentArgs),
+    /// Merge the shard files of one experiment (`experiment --shard K/M`) into its results.
+    ///
+    /// Checks that the shards belong together (same scenario hash, seed and N, every
+    /// shard 0..M once, every run once) and streams them. With --out DIR, results.json
+    /// and figure.svg are written there as one set: the same as one process writes for
+    /// the same scenario, seed and N, solve times aside.
+    Merge(MergeArgs),
     /// Print a shell completion script, e.g. `riskstl completions bash > riskstl.bash`.
     Completions {
         /// The shell.
@@ -302,6 +309,25 @@ pub struct RunArgs {
     /// Seed of the experiment (default: the scenario's `seed`).
     #[arg(long, value_name = "SEED", allow_negative_numbers = true)]
     pub seed: Option<u64>,
+    /// Run only shard K of M (0 <= K < M): the run indices floor(K*N/M)..floor((K+1)*N/M)
+    /// of both controllers. Needs --out DIR, which gets shard-K-of-M.jsonl (merge the
+    /// shards with `riskstl merge`).
+    #[arg(long, value_name = "K/M")]
+    pub shard: Option<riskstl::sim::shard::ShardSpec>,
+}
+
+/// `merge SHARD_FILES... [--out DIR]`
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard files (shard-K-of-M.jsonl), in any order.
+    #[arg(value_name = "SHARD_FILES", required = true, num_args = 1..)]
+    pub shards: Vec<PathBuf>,
+    /// Write results.json and figure.svg into DIR (created if missing), as one set.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Also print the summary as a text table on stderr.
+    #[arg(long)]
+    pub table: bool,
 }
 
 /// Where results go: shared by the commands that write result sets.

@@ -1,18 +1,27 @@
-//! `riskstl experiment SCENARIO [--runs N] [--seed S] [--out DIR] [--table] [--quiet]`:
-//! closed-loop Monte Carlo of both controllers.
+//! `riskstl experiment SCENARIO [--runs N] [--seed S] [--shard K/M] [--out DIR] [--table]
+//! [--quiet]`: closed-loop Monte Carlo of both controllers (with `--shard`, one shard of
+//! it, see [`run_shard`]).
 //!
 //! stdout gets the summary as JSON (the content of `results.json` plus the scenario name,
 //! seed, wall time and the files written). `--out DIR` is checked before the first run;
 //! `results.json`, `runs.json` and `figure.svg` are then written as one set
 //! ([`OutputSet`]). Without `--out` nothing is written: a command that was not asked to
-//! write files does not leave any behind.
+//! write files does not leave any behind. Runs are aggregated as they come and
+//! `runs.json` is streamed into its temporary file, so memory does not grow with the
+//! number of runs (beyond 8 bytes per run, see `riskstl::sim::aggregate`); `figure.svg`
+//! draws the first `FIGURE_RUNS` runs of each type.
 use crate::args::ExperimentArgs;
 use crate::cmd_scenario::{load, scenario_error};
-use crate::output::{json, json_pretty, print_json, text, OutputSet};
+use crate::output::{json_pretty, print_json, text, OutputSet};
 use crate::progress::Progress;
 use crate::CliError;
 use riskstl::plot::experiment_svg;
-use riskstl::sim::{run_experiment, ExperimentResults, MonteCarloReport};
+use riskstl::scenario::{Prepared, Scenario};
+use riskstl::sim::shard::{ShardHeader, ShardSpec, ShardWriter};
+use riskstl::sim::{
+    ExperimentResults, MonteCarlo, MonteCarloReport, RunsJson, SimError, FIGURE_RUNS,
+};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// The files of an experiment's result set.
@@ -29,6 +38,9 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
         scenario.seed = s;
     }
     let prepared = scenario.prepare().map_err(scenario_error)?;
+    if let Some(spec) = args.run.shard {
+        return run_shard(args, &scenario, &prepared, spec);
+    }
     let out = match &args.output.out {
         Some(dir) => Some(OutputSet::prepare(dir, &RESULT_FILES)?),
         None => None,
@@ -36,19 +48,39 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
     let total = 2 * scenario.runs;
     let bar = Progress::bar(total as u64, "runs", args.output.quiet);
     let started = Instant::now();
-    let results = run_experiment(&prepared.problem, scenario.runs, &mut |done| {
-        bar.set(done as u64);
-        true
-    });
+    // runs.json is streamed into its temporary file as the runs come; only the first
+    // FIGURE_RUNS runs of each type are kept (for figure.svg).
+    let mut runs_json = match &out {
+        Some(set) => Some(RunsJson::new(set.stream("runs.json")?)),
+        None => None,
+    };
+    let mc = MonteCarlo::new(prepared.problem.clone());
+    let results = mc.experiment_streaming(
+        0..scenario.runs,
+        FIGURE_RUNS,
+        &mut |r| match &mut runs_json {
+            Some(w) => w.push(r).map_err(|e| SimError::Output(e.to_string())),
+            None => Ok(()),
+        },
+        &mut |done| {
+            bar.set(done as u64);
+            true
+        },
+    );
     let wall = started.elapsed().as_secs_f64();
     bar.finish();
-    let results = match results {
+    let finished = match (results, runs_json.map(RunsJson::finish).transpose()) {
+        (Ok(r), Ok(w)) => Ok((r, w)),
+        (Err(e), _) => Err(e.to_string()),
+        (_, Err(e)) => Err(format!("cannot write runs.json: {e}")),
+    };
+    let (results, runs_writer) = match finished {
         Ok(r) => r,
         Err(e) => {
             if let Some(set) = out {
                 set.abandon();
             }
-            return Err(CliError::user(e.to_string()));
+            return Err(CliError::user(e));
         }
     };
     let summary = results.summary();
@@ -62,17 +94,27 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
                     return Err(CliError::user(e.to_string()));
                 }
             };
-            let runs = serde_json::json!({
-                "nominal": results.nominal_runs,
-                "tightened": results.tightened_runs,
-            });
-            set.commit(vec![json_pretty(&summary), json(&runs), text(&svg)])?
+            set.commit_streamed(
+                vec![Some(json_pretty(&summary)), None, Some(text(&svg))],
+                runs_writer.into_iter().collect(),
+            )?
         }
     };
     if args.output.table {
         eprint!("{}", table(&results));
     }
-    let mut report = serde_json::to_value(&summary).map_err(|e| CliError::user(e.to_string()))?;
+    let report = serde_json::to_value(&summary).map_err(|e| CliError::user(e.to_string()))?;
+    print_report(report, &scenario, wall, &written)
+}
+
+/// The summary on stdout: `report` plus the scenario name, seed, runs, wall time and the
+/// files written.
+pub fn print_report(
+    mut report: serde_json::Value,
+    scenario: &Scenario,
+    wall: f64,
+    written: &[PathBuf],
+) -> Result<(), CliError> {
     report["scenario"] = scenario.name.clone().into();
     report["seed"] = scenario.seed.into();
     report["runs_per_controller"] = scenario.runs.into();
@@ -83,6 +125,79 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
         .collect::<Vec<_>>()
         .into();
     print_json(&report)
+}
+
+/// The file name of shard `spec`.
+pub fn shard_file_name(spec: ShardSpec) -> String {
+    format!("shard-{}-of-{}.jsonl", spec.index, spec.count)
+}
+
+/// `experiment ... --shard K/M --out DIR`: runs the shard's run indices of both
+/// controllers (solving the shared first step itself) and streams them into
+/// DIR/shard-K-of-M.jsonl (`riskstl::sim::shard`), written atomically.
+fn run_shard(
+    args: &ExperimentArgs,
+    scenario: &Scenario,
+    prepared: &Prepared,
+    spec: ShardSpec,
+) -> Result<(), CliError> {
+    let Some(dir) = &args.output.out else {
+        return Err(CliError::user(format!(
+            "--shard {spec}: needs --out DIR for the shard file"
+        )));
+    };
+    // The set's names are 'static; one name per process.
+    let name: &'static str = Box::leak(shard_file_name(spec).into_boxed_str());
+    let set = OutputSet::prepare(dir, &[name])?;
+    let value = serde_json::to_value(scenario).map_err(|e| CliError::user(e.to_string()))?;
+    let p = &prepared.problem;
+    let header = ShardHeader::new(p, value, scenario.runs, spec, FIGURE_RUNS);
+    let range = header.runs_range();
+    let io = |e: std::io::Error| CliError::user(format!("cannot write {name}: {e}"));
+    let mut writer = match set
+        .stream(name)
+        .and_then(|w| ShardWriter::new(w, header).map_err(io))
+    {
+        Ok(w) => w,
+        Err(e) => {
+            set.abandon();
+            return Err(e);
+        }
+    };
+    let bar = Progress::bar(2 * range.len() as u64, "runs", args.output.quiet);
+    let started = Instant::now();
+    let mc = MonteCarlo::new(p.clone());
+    let ran = mc.experiment_streaming(
+        range.clone(),
+        0,
+        &mut |r| {
+            writer
+                .push(p, r)
+                .map_err(|e| SimError::Output(e.to_string()))
+        },
+        &mut |done| {
+            bar.set(done as u64);
+            true
+        },
+    );
+    let wall = started.elapsed().as_secs_f64();
+    bar.finish();
+    let finished = match ran {
+        Ok(_) => writer.finish().map_err(io),
+        Err(e) => Err(CliError::user(e.to_string())),
+    };
+    let written = match finished {
+        Ok(w) => set.commit_streamed(vec![None], vec![w])?,
+        Err(e) => {
+            set.abandon();
+            return Err(e);
+        }
+    };
+    let report = serde_json::json!({
+        "shard": spec.to_string(),
+        "run_range": [range.start, range.end],
+    });
+    print_report(report, scenario, wall, &written)
 }
 
 fn count(k: usize, n: usize, ci: [f64; 2]) -> String {
@@ -118,7 +233,7 @@ fn column(r: &MonteCarloReport) -> Vec<String> {
 }
 
 /// The two reports side by side.
-fn table(r: &ExperimentResults) -> String {
+pub fn table(r: &ExperimentResults) -> String {
     let (a, b) = (column(&r.nominal), column(&r.tightened));
     let width = a.iter().map(|s| s.len()).max().unwrap_or(0).max(8);
     let mut s = format!("{:<width$}  {}\n", "nominal", "tightened");

@@ -8,6 +8,7 @@
 
 mod args;
 mod cmd_experiment;
+mod cmd_merge;
 mod cmd_milp;
 mod cmd_risk;
 mod cmd_scenario;
@@ -52,6 +53,7 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::Milp(command) => cmd_milp::run(command),
         Command::Scenario(command) => cmd_scenario::run(command),
         Command::Experiment(args) => cmd_experiment::run(args),
+        Command::Merge(args) => cmd_merge::run(args),
         Command::Completions { shell } => {
             let mut out = std::io::stdout().lock();
             clap_complete::generate(*shell, &mut Cli::command(), "riskstl", &mut out);

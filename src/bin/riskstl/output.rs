@@ -97,8 +97,25 @@ impl OutputSet {
         self.names.iter().map(|n| self.dir.join(n)).collect()
     }
 
-    /// Give up: remove the directory again if `prepare` created it and it is still empty.
+    /// Open the temporary file of `name` (one of the set's names) to write it while the
+    /// work runs (e.g. `runs.json`, streamed); [`OutputSet::commit_streamed`] then
+    /// renames it with the others.
+    pub fn stream(&self, name: &str) -> Result<BufWriter<File>, CliError> {
+        let temp = self.temp_path(name);
+        File::create(&temp).map(BufWriter::new).map_err(|e| {
+            CliError::user(format!(
+                "cannot write {}: {e}",
+                self.dir.join(name).display()
+            ))
+        })
+    }
+
+    /// Give up: remove streamed temporary files, and the directory again if `prepare`
+    /// created it and it is now empty.
     pub fn abandon(self) {
+        for name in &self.names {
+            let _ = std::fs::remove_file(self.temp_path(name));
+        }
         if self.created {
             let _ = std::fs::remove_dir(&self.dir);
         }
@@ -106,12 +123,29 @@ impl OutputSet {
 
     /// Write every file (one `Render` per name, in order) and replace the old set.
     pub fn commit(self, renders: Vec<Render<'_>>) -> Result<Vec<PathBuf>, CliError> {
+        self.commit_streamed(renders.into_iter().map(Some).collect(), Vec::new())
+    }
+
+    /// [`OutputSet::commit`] where a `None` render is a file already written through
+    /// [`OutputSet::stream`]: its writer is one of `streamed`, flushed to disk here.
+    pub fn commit_streamed(
+        self,
+        renders: Vec<Option<Render<'_>>>,
+        streamed: Vec<BufWriter<File>>,
+    ) -> Result<Vec<PathBuf>, CliError> {
         debug_assert_eq!(renders.len(), self.names.len());
+        let mut streamed = streamed.into_iter();
         let mut temps = Vec::with_capacity(renders.len());
         for (name, render) in self.names.iter().zip(renders) {
             let temp = self.temp_path(name);
             temps.push(temp.clone());
-            if let Err(e) = write_file(&temp, render) {
+            let written = match render {
+                Some(render) => write_file(&temp, render),
+                None => streamed
+                    .next()
+                    .map_or_else(|| Err(std::io::Error::other("no content")), finish_file),
+            };
+            if let Err(e) = written {
                 for t in &temps {
                     let _ = std::fs::remove_file(t);
                 }
@@ -177,6 +211,11 @@ pub fn write_atomic(path: &Path, render: Render<'_>) -> Result<(), CliError> {
 fn write_file(path: &Path, render: Render<'_>) -> std::io::Result<()> {
     let mut w = BufWriter::new(File::create(path)?);
     render(&mut w)?;
+    finish_file(w)
+}
+
+/// Flush a buffered file and sync it to disk.
+fn finish_file(w: BufWriter<File>) -> std::io::Result<()> {
     let file = w.into_inner().map_err(|e| e.into_error())?;
     file.sync_all()
 }
@@ -184,11 +223,6 @@ fn write_file(path: &Path, render: Render<'_>) -> std::io::Result<()> {
 /// A render that writes `text`.
 pub fn text(text: &str) -> Render<'_> {
     Box::new(move |w| w.write_all(text.as_bytes()))
-}
-
-/// A render that streams `value` as compact JSON.
-pub fn json<T: serde::Serialize + ?Sized>(value: &T) -> Render<'_> {
-    Box::new(move |w| serde_json::to_writer(w, value).map_err(std::io::Error::from))
 }
 
 /// A render that streams `value` as pretty JSON.
