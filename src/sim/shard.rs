@@ -464,12 +464,14 @@ impl<R: BufRead> ShardReader<R> {
                 .map_err(|e| ShardError(format!("{at}: bad run line: {e}")))?;
             match expected.next() {
                 Some(want) if want == (line.c, line.i) => {}
-                Some((kind, i)) => return fail(format!(
+                Some((kind, i)) => {
+                    return fail(format!(
                     "{at}: {} run {}, expected {} run {i} (runs must appear once each, in order)",
                     line.c.as_str(),
                     line.i,
                     kind.as_str()
-                )),
+                ))
+                }
                 None => {
                     return fail(format!(
                         "{at}: {} run {} beyond the shard's runs {}..{}",
