@@ -69,10 +69,18 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
     );
     let wall = started.elapsed().as_secs_f64();
     bar.finish();
+    let runs_path = || match &args.output.out {
+        Some(dir) => dir.join("runs.json").display().to_string(),
+        None => "runs.json".to_string(),
+    };
+    let unchanged = |e: &dyn std::fmt::Display| {
+        format!("cannot write {}: {e} (the old files are unchanged)", runs_path())
+    };
     let finished = match (results, runs_json.map(RunsJson::finish).transpose()) {
         (Ok(r), Ok(w)) => Ok((r, w)),
+        (Err(SimError::Output(e)), _) => Err(unchanged(&e)),
         (Err(e), _) => Err(e.to_string()),
-        (_, Err(e)) => Err(format!("cannot write runs.json: {e}")),
+        (_, Err(e)) => Err(unchanged(&e)),
     };
     let (results, runs_writer) = match finished {
         Ok(r) => r,
