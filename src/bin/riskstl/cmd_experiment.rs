@@ -74,7 +74,10 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
         None => "runs.json".to_string(),
     };
     let unchanged = |e: &dyn std::fmt::Display| {
-        format!("cannot write {}: {e} (the old files are unchanged)", runs_path())
+        format!(
+            "cannot write {}: {e} (the old files are unchanged)",
+            runs_path()
+        )
     };
     let finished = match (results, runs_json.map(RunsJson::finish).transpose()) {
         (Ok(r), Ok(w)) => Ok((r, w)),
