@@ -38,10 +38,10 @@ fn parse_prints_nnf_len_predicates_and_variables() {
     assert_eq!(v["variables"], serde_json::json!(["x", "y"]));
     let preds = v["predicates"].as_array().unwrap();
     assert_eq!(preds.len(), 2);
-    assert_eq!(preds[0]["coeffs"], serde_json::json!([1.0, 0.0]));
+    assert_eq!(preds[0]["coeffs"], serde_json::json!([[0, 1.0]]));
     assert_eq!(preds[0]["constant"], -1.0);
     assert_eq!(preds[0]["negated"], false);
-    assert_eq!(preds[1]["coeffs"], serde_json::json!([0.0, -1.0]));
+    assert_eq!(preds[1]["coeffs"], serde_json::json!([[1, -1.0]]));
     assert_eq!(preds[1]["negated"], true);
 }
 

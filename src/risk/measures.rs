@@ -23,8 +23,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum RiskError {
-    /// δ outside its allowed range.
-    #[error("risk bound delta = {0} is outside (0, 1)")]
+    /// δ outside its allowed range: `(0, 1]` for a risk measure ([`super::gaussian::check_delta`]),
+    /// `(0, 1)` for a tightened predicate ([`super::tighten`]).
+    #[error(
+        "risk bound delta = {} is outside (0, 1] (a tightened predicate needs delta < 1)",
+        crate::stl::print::short(*.0)
+    )]
     Delta(f64),
     /// Anything else invalid.
     #[error("{0}")]
@@ -118,7 +122,10 @@ impl RiskMeasure {
             return Err(RiskError::Invalid("empty sample".into()));
         }
         if let Some(bad) = samples.iter().find(|v| !v.is_finite()) {
-            return Err(RiskError::Invalid(format!("non-finite sample value {bad}")));
+            return Err(RiskError::Invalid(format!(
+                "non-finite sample value {}",
+                crate::stl::print::short(*bad)
+            )));
         }
         Ok(match *self {
             RiskMeasure::Expectation => mean(samples),

@@ -32,6 +32,7 @@ use super::gaussian::{cvar_factor, dr_factor, normal_quantile};
 use super::measures::{RiskError, RiskMeasure};
 use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Predicate};
+use crate::system::linalg::{congruence, matvec};
 use crate::system::{check_covariance, Disturbance, LinearSystem};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -145,21 +146,40 @@ pub fn tighten(
     let n = check_system(system, disturbance)?;
     let h = checked_horizon(formula, t0)?;
     let k_max = settings.saturate_after_steps.map_or(h, |s| s.min(h));
-    let spread = match settings.method {
-        TighteningMethod::Empirical => {
-            Spread::Samples(error_samples(system, disturbance, settings, t0, k_max)?)
+    let written = formula.predicates();
+    if written.len().saturating_mul(h + 1) > MAX_MARGINS {
+        return Err(RiskError::Invalid(format!(
+            "{} predicates over {} steps exceed the limit of {MAX_MARGINS} margins \
+             (predicates x (len + 1))",
+            written.len(),
+            h + 1
+        )));
+    }
+    let mut atoms = Vec::with_capacity(written.len());
+    for (p, negated) in written {
+        let delta = p.delta.unwrap_or(settings.default_delta);
+        check_bound(delta)?;
+        if let Some(&(i, _)) = p.coeffs.iter().find(|(i, _)| *i >= n) {
+            return Err(RiskError::Invalid(format!(
+                "predicate uses variable index {i} but the system has {n} states"
+            )));
         }
-        _ => Spread::Covariances(system.prediction_covariances(&disturbance.cov, t0, k_max)?),
-    };
+        let sign = if negated { -1.0 } else { 1.0 };
+        let mut a = DVector::zeros(n);
+        for &(i, c) in &p.coeffs {
+            a[i] += sign * c;
+        }
+        atoms.push((a, delta));
+    }
+    let table = margin_table(system, disturbance, settings, t0, k_max, &atoms)?;
     let mut ctx = Ctx {
-        n,
         names: &system.variables,
         dt: system.dt,
         t0,
         last_step: t0 + h,
-        settings,
-        spread,
-        margins: Vec::new(),
+        table,
+        next: 0,
+        margins: Vec::with_capacity(atoms.len() * (h + 1)),
     };
     let formula = ctx.rewrite(formula, 0)?;
     Ok(Tightened {
@@ -207,47 +227,165 @@ fn check_system(system: &LinearSystem, w: &Disturbance) -> Result<usize, RiskErr
     Ok(n)
 }
 
-/// Simulated prediction errors `X̂_j` for `j = 0 ..= k` (`[j][sample]`).
-fn error_samples(
+/// Most empirical samples [`tighten`] draws (`TighteningSettings::samples`).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// Most sampled state values the empirical method holds at once, `samples × states`
+/// (2²⁶ values, 512 MiB): the samples advance one step at a time, so memory does not grow
+/// with the horizon.
+pub const MAX_SAMPLE_VALUES: usize = 1 << 26;
+
+/// Most margins one call computes, `predicates × (len(φ) + 1)` (each is a [`MarginEntry`]
+/// and an entry of a predicate's margin vector).
+pub const MAX_MARGINS: usize = 2_000_000;
+
+/// The margin table `[predicate][k]` for `k = 0 ..= k_max` prediction steps, computed one
+/// step at a time: memory is one covariance (or one set of sampled states) plus the table.
+fn margin_table(
     system: &LinearSystem,
     w: &Disturbance,
     settings: &TighteningSettings,
     t0: usize,
-    k: usize,
-) -> Result<Vec<Vec<DVector<f64>>>, RiskError> {
-    if settings.samples == 0 {
-        return Err(RiskError::Invalid(
-            "the empirical method needs at least one sample".into(),
-        ));
+    k_max: usize,
+    atoms: &[(DVector<f64>, f64)],
+) -> Result<Vec<Vec<f64>>, RiskError> {
+    let mut table = vec![vec![0.0; k_max + 1]; atoms.len()];
+    if atoms.is_empty() || k_max == 0 {
+        return Ok(table);
     }
-    let n = w.mean.len();
-    let mut sampler = w.sampler(settings.seed)?;
-    let mut out = vec![Vec::with_capacity(settings.samples); k + 1];
-    for _ in 0..settings.samples {
-        let mut e = DVector::zeros(n);
-        out[0].push(e.clone());
-        for (j, slot) in out.iter_mut().enumerate().skip(1) {
-            e = system.a_at(t0 + j - 1) * e + (sampler.sample() - &w.mean);
-            slot.push(e.clone());
+    match settings.method {
+        TighteningMethod::Empirical => {
+            empirical_table(system, w, settings, t0, k_max, atoms, &mut table)?
+        }
+        _ => {
+            let factor = |delta: f64| match settings.method {
+                TighteningMethod::GaussVar => normal_quantile(1.0 - delta),
+                TighteningMethod::GaussCvar => cvar_factor(delta),
+                _ => dr_factor(delta),
+            };
+            let variances = variance_table(system, &w.cov, t0, k_max, atoms);
+            for (i, (row, (_, delta))) in table.iter_mut().zip(atoms).enumerate() {
+                let f = factor(*delta);
+                for k in 1..=k_max {
+                    let m = f * variances[i][k].max(0.0).sqrt();
+                    if !m.is_finite() {
+                        return Err(non_finite(k, variances[i][k]));
+                    }
+                    row[k] = m;
+                }
+            }
         }
     }
-    Ok(out)
+    Ok(table)
 }
 
-/// What the margins are computed from.
-enum Spread {
-    Covariances(Vec<DMatrix<f64>>),
-    Samples(Vec<Vec<DVector<f64>>>),
+fn non_finite(k: usize, value: f64) -> RiskError {
+    RiskError::Invalid(format!(
+        "the prediction-error spread after {k} steps is not finite ({value}): the system \
+         grows too fast for this horizon"
+    ))
+}
+
+/// `a'ᵀ Σ_k a'` for every atom and `k ≤ k_max`. With one `A` and fewer atoms than
+/// states, `Σ_k = Σ_{j<k} Aʲ Σ_W (Aʲ)ᵀ` gives `a'ᵀ Σ_k a' = Σ_{j<k} vⱼᵀ Σ_W vⱼ` with
+/// `vⱼ = (Aᵀ)ʲ a'` (O(n²) per atom and step); otherwise the covariance recursion
+/// (O(n³) per step).
+fn variance_table(
+    system: &LinearSystem,
+    cov_w: &DMatrix<f64>,
+    t0: usize,
+    k_max: usize,
+    atoms: &[(DVector<f64>, f64)],
+) -> Vec<Vec<f64>> {
+    let n = cov_w.nrows();
+    let mut out = vec![vec![0.0; k_max + 1]; atoms.len()];
+    if system.a.len() == 1 && atoms.len() < n {
+        let at = system.a[0].transpose();
+        for (row, (a, _)) in out.iter_mut().zip(atoms) {
+            let mut v = a.clone();
+            let mut acc = 0.0;
+            for slot in row.iter_mut().skip(1) {
+                acc += v.dot(&matvec(cov_w, &v));
+                *slot = acc;
+                v = matvec(&at, &v);
+            }
+        }
+        return out;
+    }
+    let mut p = DMatrix::zeros(n, n);
+    for k in 1..=k_max {
+        p = congruence(system.a_at(t0 + k - 1), &p) + cov_w;
+        // Keep the result exactly symmetric (rounding can break it by an ulp).
+        p = (&p + p.transpose()) * 0.5;
+        for (row, (a, _)) in out.iter_mut().zip(atoms) {
+            row[k] = a.dot(&matvec(&p, a));
+        }
+    }
+    out
+}
+
+/// Empirical margins `VaR_δ(−a'ᵀX̂_k)`: `samples` prediction errors advanced one step at a
+/// time (`X̂_0 = 0`, `X̂_{j+1} = A_{t0+j} X̂_j + W − W̄`).
+fn empirical_table(
+    system: &LinearSystem,
+    w: &Disturbance,
+    settings: &TighteningSettings,
+    t0: usize,
+    k_max: usize,
+    atoms: &[(DVector<f64>, f64)],
+    table: &mut [Vec<f64>],
+) -> Result<(), RiskError> {
+    let samples = settings.samples;
+    let n = w.mean.len();
+    if samples == 0 || samples > MAX_SAMPLES {
+        return Err(RiskError::Invalid(format!(
+            "the empirical method needs between 1 and {MAX_SAMPLES} samples (got {samples})"
+        )));
+    }
+    if samples.saturating_mul(n.max(1)) > MAX_SAMPLE_VALUES {
+        return Err(RiskError::Invalid(format!(
+            "{samples} samples of {n} states exceed the limit of {MAX_SAMPLE_VALUES} sampled \
+             values (samples x states)"
+        )));
+    }
+    let mut sampler = w.sampler(settings.seed)?;
+    let mut states = vec![0.0; samples * n];
+    let mut values = vec![0.0; samples];
+    let mut next = vec![0.0; n];
+    for k in 1..=k_max {
+        let a = system.a_at(t0 + k - 1);
+        for e in states.chunks_exact_mut(n.max(1)).take(samples) {
+            let d = sampler.sample();
+            for (i, slot) in next.iter_mut().enumerate() {
+                let mut acc = 0.0;
+                for (j, ej) in e.iter().enumerate() {
+                    acc += a[(i, j)] * ej;
+                }
+                *slot = acc + (d[i] - w.mean[i]);
+            }
+            e.copy_from_slice(&next);
+        }
+        for (row, (a, delta)) in table.iter_mut().zip(atoms) {
+            for (v, e) in values.iter_mut().zip(states.chunks_exact(n.max(1))) {
+                *v = -e.iter().zip(a.iter()).map(|(x, c)| x * c).sum::<f64>();
+            }
+            row[k] = RiskMeasure::Var { delta: *delta }
+                .from_samples(&values)
+                .map_err(|_| non_finite(k, f64::NAN))?;
+        }
+    }
+    Ok(())
 }
 
 struct Ctx<'a> {
-    n: usize,
     names: &'a [String],
     dt: f64,
     t0: usize,
     last_step: usize,
-    settings: &'a TighteningSettings,
-    spread: Spread,
+    /// `[predicate][k]`, predicates in [`Formula::predicates`] order.
+    table: Vec<Vec<f64>>,
+    /// The next predicate's row of `table`.
+    next: usize,
     margins: Vec<MarginEntry>,
 }
 
@@ -284,32 +422,35 @@ impl Ctx<'_> {
         cs.iter().map(|c| self.rewrite(c, depth)).collect()
     }
 
-    /// `π` → `π̄` (negated first when `negate`, the ¬π case), with margins.
+    /// `π` → `π̄` (negated first when `negate`, the ¬π case), with margins. Predicates
+    /// come in [`Formula::predicates`] order (left to right), the order of `table`.
     fn tighten_pred(
         &mut self,
         p: &Predicate,
         negate: bool,
         written: &Formula,
     ) -> Result<Predicate, RiskError> {
-        let delta = p.delta.unwrap_or(self.settings.default_delta);
-        check_bound(delta)?;
-        if let Some(&(i, _)) = p.coeffs.iter().find(|(i, _)| *i >= self.n) {
-            return Err(RiskError::Invalid(format!(
-                "predicate uses variable index {i} but the system has {} states",
-                self.n
-            )));
-        }
+        let row = self
+            .table
+            .get(self.next)
+            .ok_or_else(|| RiskError::Invalid("predicate count changed during the walk".into()))?;
+        self.next += 1;
         let sign = if negate { -1.0 } else { 1.0 };
         let mut out = p.clone();
         out.coeffs = p.coeffs.iter().map(|&(i, c)| (i, sign * c)).collect();
         out.constant = sign * p.constant;
-        let a = DVector::from_vec(out.dense(self.n));
         let text = written.display_with(self.names, self.dt).to_string();
         let mut margin = vec![0.0; self.last_step + 1];
         for (tau, m) in margin.iter_mut().enumerate().skip(self.t0) {
-            let extra = self.margin(&a, tau - self.t0, delta)?;
+            // k' = min(τ − t0, saturate_after_steps) = min(τ − t0, k_max)
+            let extra = row[(tau - self.t0).min(row.len() - 1)];
             // ¬(α − m₀ ≥ 0) is −α + m₀ > 0: an existing margin changes sign with α.
             *m = sign * p.margin_at(tau) + extra;
+            if !m.is_finite() {
+                return Err(RiskError::Invalid(format!(
+                    "margin of {text} at step {tau} is not finite"
+                )));
+            }
             self.margins.push(MarginEntry {
                 predicate: text.clone(),
                 step: tau,
@@ -318,30 +459,5 @@ impl Ctx<'_> {
         }
         out.margin = margin;
         Ok(out)
-    }
-
-    /// The margin of `a'ᵀ X̂` after `k` prediction steps.
-    fn margin(&self, a: &DVector<f64>, k: usize, delta: f64) -> Result<f64, RiskError> {
-        let k = self.settings.saturate_after_steps.map_or(k, |s| s.min(k));
-        if k == 0 {
-            return Ok(0.0);
-        }
-        match &self.spread {
-            Spread::Covariances(covs) => {
-                let cov = &covs[k.min(covs.len() - 1)];
-                let sigma = (a.dot(&(cov * a))).max(0.0).sqrt();
-                let factor = match self.settings.method {
-                    TighteningMethod::GaussVar => normal_quantile(1.0 - delta),
-                    TighteningMethod::GaussCvar => cvar_factor(delta),
-                    _ => dr_factor(delta),
-                };
-                Ok(factor * sigma)
-            }
-            Spread::Samples(samples) => {
-                let at_k = &samples[k.min(samples.len() - 1)];
-                let values: Vec<f64> = at_k.iter().map(|e| -a.dot(e)).collect();
-                RiskMeasure::Var { delta }.from_samples(&values)
-            }
-        }
     }
 }

@@ -26,7 +26,8 @@ pub(crate) fn not_nnf() -> RiskError {
 /// [`MAX_DEPTH`].
 ///
 /// # Errors
-/// [`RiskError::Invalid`] for non-NNF nodes or nesting beyond [`MAX_DEPTH`].
+/// [`RiskError::Invalid`] for non-NNF nodes, nesting beyond [`MAX_DEPTH`] or an interval
+/// with `a > b`.
 pub fn horizon(f: &Formula) -> Result<usize, RiskError> {
     // the root is at nesting level 0, so MAX_DEPTH levels below it are allowed
     if f.depth() > MAX_DEPTH + 1 {
@@ -34,6 +35,20 @@ pub fn horizon(f: &Formula) -> Result<usize, RiskError> {
     }
     if !f.is_nnf() {
         return Err(not_nnf());
+    }
+    // A JSON AST or a hand-built formula can hold an interval the parser rejects.
+    let reversed = f.fold(|g: &Formula, kids: Vec<Option<(usize, usize)>>| {
+        let own = match g {
+            Formula::Until(i, _, _)
+            | Formula::Release(i, _, _)
+            | Formula::Eventually(i, _)
+            | Formula::Always(i, _) => (i.a > i.b).then_some((i.a, i.b)),
+            _ => None,
+        };
+        own.or_else(|| kids.into_iter().flatten().next())
+    });
+    if let Some((a, b)) = reversed {
+        return Err(RiskError::Invalid(format!("interval [{a}, {b}] has a > b")));
     }
     Ok(f.horizon())
 }

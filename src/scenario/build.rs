@@ -238,6 +238,12 @@ pub(crate) fn disturbance(
                                     )
                                 },
                             )?;
+                            if names[..k].contains(name) {
+                                return Err(err(
+                                    format!("disturbance.states[{k}]"),
+                                    format!("state '{name}' is listed twice"),
+                                ));
+                            }
                             cov[(i, i)] = *v;
                         }
                     }

@@ -64,7 +64,10 @@ impl Parser<'_> {
         if v < 0.0 || v.fract() != 0.0 || v > 1e6 {
             return bad(
                 self,
-                format!("x[{v}] needs a small non-negative integer index"),
+                format!(
+                    "x[{}] needs a small non-negative integer index",
+                    super::print::short(v)
+                ),
             );
         }
         let i = v as usize;
@@ -86,7 +89,9 @@ impl Parser<'_> {
             self.positional = true;
             while self.vars.len() <= i {
                 let k = self.vars.len();
-                self.vars.push(format!("x[{k}]"));
+                let name = format!("x[{k}]");
+                self.var_index.insert(name.clone(), k);
+                self.vars.push(name);
             }
         }
         Ok(Item {
@@ -100,11 +105,11 @@ impl Parser<'_> {
 
     /// Resolve a bare name as a state variable.
     pub(crate) fn variable(&mut self, name: &str, span: Span) -> PResult<usize> {
-        if let Some(i) = self.vars.iter().position(|v| v == name) {
+        if let Some(&i) = self.var_index.get(name) {
             return Ok(i);
         }
         if self.fixed_vars {
-            let known = self.vars.join(", ");
+            let known = list_some(&self.vars);
             return self.err(
                 ParseErrorKind::UnknownVariable,
                 span,
@@ -121,6 +126,7 @@ impl Parser<'_> {
             );
         }
         self.named = true;
+        self.var_index.insert(name.to_string(), self.vars.len());
         self.vars.push(name.to_string());
         Ok(self.vars.len() - 1)
     }
@@ -282,6 +288,13 @@ impl Parser<'_> {
             return self.unexpected("'[' after margin", "write e.g. margin[0.1, 0.2]");
         }
         let open = self.bump().span;
+        if self.peek().tok == Tok::RBracket {
+            // `margin[]` would silently mean "no margin".
+            return self.unexpected(
+                "a margin value: the list is empty",
+                "write e.g. margin[0.1, 0.2], or leave the suffix out",
+            );
+        }
         let mut values = Vec::new();
         while self.peek().tok != Tok::RBracket {
             if !values.is_empty() {
@@ -307,4 +320,15 @@ impl Parser<'_> {
         let span = Span::new(lhs.span.start, close.end);
         self.node(node.f, node.depth, node.size, span)
     }
+}
+
+/// At most the first 20 names, then how many there are in all (an error message stays
+/// short however many variables there are).
+fn list_some(names: &[String]) -> String {
+    const SHOWN: usize = 20;
+    let mut out = names[..names.len().min(SHOWN)].join(", ");
+    if names.len() > SHOWN {
+        out.push_str(&format!(", ... ({} in all)", names.len()));
+    }
+    out
 }

@@ -52,8 +52,8 @@ impl Tok {
     /// How the token reads in messages.
     pub(crate) fn describe(&self) -> String {
         match self {
-            Tok::Num(x) => format!("number '{x}'"),
-            Tok::Word(w) => format!("'{w}'"),
+            Tok::Num(x) => format!("number '{}'", super::print::short(*x)),
+            Tok::Word(w) => format!("'{}'", super::print::clip(w, 60)),
             Tok::Eof => "end of input".to_string(),
             other => format!("'{}'", other.symbol()),
         }
@@ -221,7 +221,10 @@ fn number(src: &str, start: usize) -> Result<(Tok, usize), ParseError> {
                 src,
                 ParseErrorKind::InvalidNumber,
                 Span::new(start, k),
-                format!("invalid number '{}'", &src[start..k]),
+                format!(
+                    "invalid number '{}'",
+                    super::print::clip(&src[start..k], 60)
+                ),
                 "an exponent needs digits, e.g. 1e-3",
             ));
         }
@@ -237,7 +240,10 @@ fn number(src: &str, start: usize) -> Result<(Tok, usize), ParseError> {
             src,
             ParseErrorKind::InvalidNumber,
             Span::new(start, bad),
-            format!("invalid number '{}'", &src[start..bad]),
+            format!(
+                "invalid number '{}'",
+                super::print::clip(&src[start..bad], 60)
+            ),
             "write a product with '*', e.g. 2*x",
         ));
     }

@@ -117,7 +117,10 @@ fn check_options(src: &str, opts: &ParseOptions) -> Result<(), ParseError> {
         ))
     };
     if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return bad(format!("dt must be positive and finite, got {}", opts.dt));
+        return bad(format!(
+            "dt must be positive and finite, got {}",
+            super::print::short(opts.dt)
+        ));
     }
     if opts.max_depth == 0 || opts.max_depth > MAX_DEPTH_LIMIT {
         return bad(format!(
@@ -126,8 +129,9 @@ fn check_options(src: &str, opts: &ParseOptions) -> Result<(), ParseError> {
         ));
     }
     if let Some(vars) = &opts.variables {
-        for (i, v) in vars.iter().enumerate() {
-            if vars[..i].contains(v) {
+        let mut seen = std::collections::HashSet::with_capacity(vars.len());
+        for v in vars {
+            if !seen.insert(v.as_str()) {
                 return bad(format!("variable '{v}' is listed twice"));
             }
         }
@@ -180,6 +184,9 @@ pub(crate) struct Parser<'s> {
     pub max_recursion: usize,
     pub depth: usize,
     pub vars: Vec<String>,
+    /// Index of each name in `vars` (lookups in O(1): no quadratic cost in the number of
+    /// variables).
+    pub var_index: HashMap<String, usize>,
     pub fixed_vars: bool,
     pub positional: bool,
     pub named: bool,
@@ -200,6 +207,13 @@ impl<'s> Parser<'s> {
             max_recursion: recursion_limit(opts.max_depth),
             depth: 0,
             vars: opts.variables.clone().unwrap_or_default(),
+            var_index: opts
+                .variables
+                .iter()
+                .flatten()
+                .enumerate()
+                .map(|(i, v)| (v.clone(), i))
+                .collect(),
             fixed_vars: opts.variables.is_some(),
             positional: false,
             named: false,
@@ -326,7 +340,7 @@ impl<'s> Parser<'s> {
                 "choose another name",
             );
         }
-        if self.fixed_vars && self.vars.contains(&name) {
+        if self.fixed_vars && self.var_index.contains_key(&name) {
             return self.err(
                 ParseErrorKind::NameClash,
                 t.span,
@@ -384,7 +398,10 @@ impl<'s> Parser<'s> {
             return self.err(
                 ParseErrorKind::InvalidDelta,
                 span,
-                format!("risk bound delta = {value} is not in (0, 1)"),
+                format!(
+                    "risk bound delta = {} is not in (0, 1)",
+                    super::print::short(value)
+                ),
                 "a risk bound is a probability level strictly between 0 and 1",
             );
         }
@@ -454,7 +471,7 @@ impl<'s> Parser<'s> {
                 return self.err(
                     ParseErrorKind::NegativeBound,
                     s,
-                    format!("interval endpoint {v} is negative"),
+                    format!("interval endpoint {} is negative", super::print::short(v)),
                     "temporal operators look into the future: use endpoints >= 0",
                 );
             }
@@ -463,7 +480,10 @@ impl<'s> Parser<'s> {
             return self.err(
                 ParseErrorKind::ReversedInterval,
                 whole,
-                format!("interval [{a}, {b}] is empty: {a} > {b}"),
+                {
+                    let (a, b) = (super::print::short(a), super::print::short(b));
+                    format!("interval [{a}, {b}] is empty: {a} > {b}")
+                },
                 "write the smaller endpoint first",
             );
         }
@@ -492,7 +512,11 @@ impl<'s> Parser<'s> {
             return self.err(
                 ParseErrorKind::IntervalTooLarge,
                 span,
-                format!("interval endpoint {v} is {r} steps, more than {MAX_STEPS}"),
+                format!(
+                    "interval endpoint {} is {} steps, more than {MAX_STEPS}",
+                    super::print::short(v),
+                    super::print::short(r)
+                ),
                 "",
             );
         }

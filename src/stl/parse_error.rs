@@ -141,15 +141,44 @@ impl ParseError {
         let end = clamp_to_char(src, self.span.end.max(start));
         let line_start = src[..start].rfind('\n').map_or(0, |p| p + 1);
         let line_end = src[start..].find('\n').map_or(src.len(), |p| start + p);
-        let text = src[line_start..line_end].trim_end_matches('\r');
+        // A long line is cut to WINDOW characters either side of the span (a 10 MB
+        // one-line input does not come back whole).
+        const WINDOW: usize = 60;
+        let from = src[line_start..start]
+            .char_indices()
+            .rev()
+            .nth(WINDOW - 1)
+            .map_or(line_start, |(i, _)| line_start + i);
+        let span_end = end.min(line_end).max(start);
+        let to = src[span_end..line_end]
+            .char_indices()
+            .nth(WINDOW)
+            .map_or(line_end, |(i, _)| span_end + i);
+        let to = if src[start..to].chars().count() > 3 * WINDOW {
+            src[start..to]
+                .char_indices()
+                .nth(3 * WINDOW)
+                .map_or(to, |(i, _)| start + i)
+        } else {
+            to
+        };
+        let (open, close) = (
+            if from > line_start { "..." } else { "" },
+            if to < line_end { "..." } else { "" },
+        );
+        let text = format!("{open}{}{close}", src[from..to].trim_end_matches('\r'));
         let num = self.line.to_string();
         let pad = " ".repeat(num.len());
         // Keep tabs so the caret lines up with the source line.
-        let lead: String = src[line_start..start]
+        let lead: String = " ".repeat(open.len())
+            + &src[from..start]
+                .chars()
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect::<String>();
+        let width = src[start..span_end.min(to).max(start)]
             .chars()
-            .map(|c| if c == '\t' { '\t' } else { ' ' })
-            .collect();
-        let width = src[start..end.min(line_end)].chars().count().max(1);
+            .count()
+            .max(1);
         let mut caret = format!("{lead}{}", "^".repeat(width));
         if !self.hint.is_empty() {
             caret.push(' ');
@@ -157,7 +186,9 @@ impl ParseError {
         }
         format!(
             "error: {}\n{pad}--> line {}, column {}\n{pad} |\n{num} | {text}\n{pad} | {caret}",
-            self.message, self.line, self.column
+            super::print::clip(&self.message, 300),
+            self.line,
+            self.column
         )
     }
 }

@@ -242,6 +242,41 @@ fn number(w: &mut dyn Write, x: f64) -> fmt::Result {
     }
 }
 
+/// A number for messages: the shortest text that reads back exactly, in exponent form
+/// outside `[1e-5, 1e16)` (so `1e300` is not 301 digits); `inf`, `-inf`, `NaN` as such.
+///
+/// ```
+/// use riskstl::stl::print::short;
+/// assert_eq!(short(1e300).to_string(), "1e300");
+/// assert_eq!(short(0.1).to_string(), "0.1");
+/// ```
+pub fn short(x: f64) -> Short {
+    Short(x)
+}
+
+/// See [`short`].
+#[derive(Clone, Copy, Debug)]
+pub struct Short(pub f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_finite() {
+            number(f, self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
+/// At most `max` characters of `s`, then `...` (names and tokens in messages stay short
+/// however long the input is).
+pub fn clip(s: &str, max: usize) -> String {
+    match s.char_indices().nth(max) {
+        Some((cut, _)) => format!("{}...", &s[..cut]),
+        None => s.to_string(),
+    }
+}
+
 /// Whether `s` reads back as a variable name (an identifier that is not a keyword).
 pub(crate) fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();

@@ -124,6 +124,8 @@ impl Trace {
     /// [`TraceError::DuplicateColumn`], [`TraceError::FieldCount`],
     /// [`TraceError::BadNumber`], [`TraceError::NoVariables`].
     pub fn from_csv(text: &str, variables: &[String]) -> Result<Trace, TraceError> {
+        // A UTF-8 byte order mark (from spreadsheet exports) is not part of the first name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()
@@ -131,21 +133,23 @@ impl Trace {
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let (_, header_line) = lines.next().ok_or(TraceError::EmptyCsv)?;
         let header: Vec<&str> = header_line.split(',').map(str::trim).collect();
+        // Column lookups through a map: linear, not quadratic, in the number of columns.
+        let mut index = std::collections::HashMap::with_capacity(header.len());
         for (k, h) in header.iter().enumerate() {
-            if header[..k].contains(h) {
+            if index.insert(*h, k).is_some() {
                 return Err(TraceError::DuplicateColumn {
-                    name: h.to_string(),
+                    name: h.escape_debug().to_string(),
                 });
             }
         }
         let mut columns = Vec::with_capacity(variables.len());
         for v in variables {
-            match header.iter().position(|h| h == v) {
-                Some(k) => columns.push(k),
+            match index.get(v.as_str()) {
+                Some(&k) => columns.push(k),
                 None => {
                     return Err(TraceError::MissingColumn {
-                        name: v.clone(),
-                        header: header_line.to_string(),
+                        name: v.escape_debug().to_string(),
+                        header: excerpt(header_line),
                     })
                 }
             }
@@ -167,8 +171,8 @@ impl Trace {
                     _ => {
                         return Err(TraceError::BadNumber {
                             line,
-                            column: v.clone(),
-                            text: text.to_string(),
+                            column: v.escape_debug().to_string(),
+                            text: excerpt(text),
                         })
                     }
                 }
@@ -199,4 +203,15 @@ impl Trace {
         let n = self.variables.len();
         &self.data[t * n..(t + 1) * n]
     }
+}
+
+/// At most 120 characters of `s` (then `...`), with invisible characters escaped, for
+/// error messages: a 10 MB header line is not echoed whole.
+fn excerpt(s: &str) -> String {
+    const MAX: usize = 120;
+    let mut out: String = s.chars().take(MAX).flat_map(char::escape_debug).collect();
+    if s.chars().nth(MAX).is_some() {
+        out.push_str("...");
+    }
+    out
 }

@@ -119,17 +119,20 @@ impl Disturbance {
     ) -> Result<Self, SystemError> {
         if !(variance.is_finite() && variance >= 0.0) {
             return Err(SystemError::Invalid(format!(
-                "variance must be finite and non-negative, got {variance}"
+                "variance must be finite and non-negative, got {}",
+                crate::stl::print::short(variance)
             )));
         }
         let mut cov = DMatrix::zeros(n, n);
+        let mut seen = vec![false; n];
         for &i in indices {
             if i >= n {
                 return Err(SystemError::Dimension(format!(
                     "state index {i} out of range (n = {n})"
                 )));
             }
-            if cov[(i, i)] != 0.0 {
+            // (a zero variance leaves the diagonal 0, so it cannot tell a repeat)
+            if std::mem::replace(&mut seen[i], true) {
                 return Err(SystemError::Invalid(format!("state index {i} repeated")));
             }
             cov[(i, i)] = variance;

@@ -72,7 +72,18 @@ fn risk_err(e: riskstl::risk::RiskError) -> CliError {
 /// [--seed N] [--samples N] [--ast]`
 pub fn tighten(args: &TightenArgs) -> Result<(), CliError> {
     let (sys, w) = load_system(&args.system)?;
-    let dt = args.dt.unwrap_or(sys.dt);
+    // Margins are per system step: a formula at another dt would be mis-scaled.
+    if let Some(d) = args.dt {
+        if (d - sys.dt).abs() > 1e-9 * sys.dt.abs() {
+            return Err(CliError::user(format!(
+                "--dt {d} differs from the system's dt {} ({}): the margins are computed per \
+                 system step; leave --dt out or discretise the system at dt {d}",
+                sys.dt,
+                args.system.display()
+            )));
+        }
+    }
+    let dt = sys.dt;
     let formula = read_formula(&args.formula, &sys.variables, dt)?;
     let samples = usize::try_from(args.samples)
         .map_err(|_| CliError::user(format!("--samples {}: too many", args.samples)))?;
@@ -88,12 +99,21 @@ pub fn tighten(args: &TightenArgs) -> Result<(), CliError> {
     let out = tighten_formula(&formula, &sys, &w, &settings, 0).map_err(risk_err)?;
     drop(spinner);
     let text = out.formula.display_with(&sys.variables, dt).to_string();
-    let mut v = json!({ "formula": text, "margins": out.margins });
-    if args.ast {
-        // The text cannot carry margin vectors; the AST (with them) can be fed back.
-        v["ast"] = serde_json::to_value(&out.formula).map_err(|e| CliError::user(e.to_string()))?;
+    // Serialised straight from the result (no JSON value tree: a million margins stay a
+    // few tens of MB). The text cannot carry margin vectors; the AST (with them) can be
+    // fed back.
+    #[derive(serde::Serialize)]
+    struct Out<'a> {
+        formula: &'a str,
+        margins: &'a [riskstl::risk::MarginEntry],
+        #[serde(skip_serializing_if = "Option::is_none")]
+        ast: Option<&'a Formula>,
     }
-    print_json(&v)
+    print_json(&Out {
+        formula: &text,
+        margins: &out.margins,
+        ast: args.ast.then_some(&out.formula),
+    })
 }
 
 fn load_runs(path: &Path) -> Result<(Vec<String>, Vec<Trace>), CliError> {

@@ -33,7 +33,8 @@ fn csv_variables(spec: &Spec, csv: &str) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// The predicates of `f` as JSON objects.
+/// The predicates of `f` as JSON objects; `coeffs` lists `[variable index, coefficient]`
+/// pairs (sparse: the output grows with the formula, not with the number of variables).
 fn predicates(f: &Formula, spec: &Spec) -> Vec<Value> {
     f.predicates()
         .into_iter()
@@ -43,7 +44,7 @@ fn predicates(f: &Formula, spec: &Spec) -> Vec<Value> {
             json!({
                 "alpha": text,
                 "negated": negated,
-                "coeffs": p.dense(spec.variables.len()),
+                "coeffs": p.coeffs,
                 "constant": p.constant,
                 "delta": p.delta,
                 "origin": p.origin,

@@ -27,10 +27,20 @@ pub fn read_text(path: &Path) -> Result<String, CliError> {
         .map_err(|e| CliError::user(format!("cannot read {}: {e}", path.display())))
 }
 
-/// Print a serialisable value as pretty JSON on stdout.
+/// Print a serialisable value as pretty JSON on stdout, streamed (the text is never
+/// held whole in memory); a closed pipe is not an error.
 pub fn print_json<T: serde::Serialize + ?Sized>(v: &T) -> Result<(), CliError> {
-    let s = serde_json::to_string_pretty(v).map_err(|e| CliError::user(e.to_string()))?;
-    write_stdout(&s)
+    let mut out = BufWriter::new(std::io::stdout().lock());
+    let written = serde_json::to_writer_pretty(&mut out, v)
+        .map_err(std::io::Error::from)
+        .and_then(|()| writeln!(out))
+        .and_then(|()| out.flush());
+    match written {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::user(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Write `text` and a newline on stdout; a closed pipe (`riskstl ... | head`) is not an

@@ -112,9 +112,9 @@ impl Encoder<'_> {
                 let big_m = self.r.hi - lo;
                 if !big_m.is_finite() {
                     return Err(MilpError::MissingBound(format!(
-                        "predicate {:?} (constant {}) at step {t} under a disjunction needs a \
+                        "predicate {} at step {t} under a disjunction needs a \
                          finite bound on its value: give state bounds or input bounds",
-                        p.coeffs, p.constant
+                        Formula::Pred(p.clone())
                     )));
                 }
                 coeffs.push((z, -big_m));
