@@ -64,7 +64,9 @@ impl Scenario {
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let field = if path == "." { String::new() } else { path };
-            ScenarioError::new(field, e.into_inner().to_string())
+            // a serde message quotes the offending value, which may be megabytes long
+            let message = crate::stl::print::clip(&e.into_inner().to_string(), 300);
+            ScenarioError::new(field, message)
         })
     }
 

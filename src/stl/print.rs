@@ -268,13 +268,17 @@ impl fmt::Display for Short {
     }
 }
 
-/// At most `max` characters of `s`, then `...` (names and tokens in messages stay short
-/// however long the input is).
+/// At most about `max` characters of `s`: a longer text keeps its first two thirds and
+/// last third around `...` (names, tokens and serde messages in errors stay short however
+/// long the input is, and a serde message keeps its trailing "at line L column C").
 pub fn clip(s: &str, max: usize) -> String {
-    match s.char_indices().nth(max) {
-        Some((cut, _)) => format!("{}...", &s[..cut]),
-        None => s.to_string(),
+    let n = s.chars().count();
+    if n <= max {
+        return s.to_string();
     }
+    let head: String = s.chars().take(max * 2 / 3).collect();
+    let tail: String = s.chars().skip(n - max / 3).collect();
+    format!("{head}...{tail}")
 }
 
 /// Whether `s` reads back as a variable name (an identifier that is not a keyword).

@@ -167,7 +167,7 @@ impl Formula {
     pub fn variable_count(&self) -> usize {
         self.predicates()
             .iter()
-            .flat_map(|(p, _)| p.coeffs.iter().map(|&(i, _)| i + 1))
+            .flat_map(|(p, _)| p.coeffs.iter().map(|&(i, _)| i.saturating_add(1)))
             .max()
             .unwrap_or(0)
     }

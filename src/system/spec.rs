@@ -169,7 +169,10 @@ impl SystemSpec {
     /// [`SystemError::Invalid`] with serde's message (unknown fields, wrong types, line and
     /// column).
     pub fn from_json(text: &str) -> Result<Self, SystemError> {
-        serde_json::from_str(text).map_err(|e| SystemError::Invalid(format!("system.json: {e}")))
+        serde_json::from_str(text).map_err(|e| {
+            let e = crate::stl::print::clip(&e.to_string(), 300);
+            SystemError::Invalid(format!("system.json: {e}"))
+        })
     }
 
     /// Validate and build the system and (if given) the disturbance.

@@ -33,7 +33,8 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CliError>
         } else {
             format!(" at {at}")
         };
-        CliError::user(format!("{}{at}: {}", path.display(), e.inner()))
+        let inner = riskstl::stl::print::clip(&e.inner().to_string(), 300);
+        CliError::user(format!("{}{at}: {inner}", path.display()))
     })
 }
 
@@ -53,7 +54,10 @@ fn read_formula(arg: &str, variables: &[String], dt: f64) -> Result<Formula, Cli
     let text = formula_text(arg)?;
     let t = text.trim_start();
     if t.starts_with('{') || t.starts_with('"') {
-        return serde_json::from_str(t).map_err(|e| CliError::user(format!("formula JSON: {e}")));
+        return serde_json::from_str(t).map_err(|e| {
+            let e = riskstl::stl::print::clip(&e.to_string(), 300);
+            CliError::user(format!("formula JSON: {e}"))
+        });
     }
     let opts = ParseOptions {
         dt,
