@@ -3,7 +3,9 @@
 //! Run: `cargo bench --bench risk` (a few seconds).
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
-use riskstl::risk::sampling::Variates;
+#[path = "../tests/risk_support/mod.rs"]
+mod risk_support;
+use risk_support::Variates;
 use riskstl::risk::semantics::risk_of_violation;
 use riskstl::risk::{tighten, RiskMeasure, TighteningMethod, TighteningSettings};
 use riskstl::stl::{Formula, Interval, Predicate, Trace};

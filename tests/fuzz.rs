@@ -769,7 +769,7 @@ const CSV_WORDS: &[&str] = &[
 /// `csv`: read with the variables `x` (and `y`), then evaluate `G[0,1] x >= 0`.
 fn csv(bytes: &[u8]) -> Outcome {
     let text = String::from_utf8_lossy(bytes);
-    let vars: Vec<String> = if bytes.len() % 2 == 0 {
+    let vars: Vec<String> = if bytes.len().is_multiple_of(2) {
         vec!["x".into()]
     } else {
         vec!["x".into(), "y".into()]

@@ -244,3 +244,20 @@ fn scenario_with_duplicate_disturbed_states_is_an_error() {
     let e = s.prepare().err().expect("duplicate state rejected");
     assert!(e.to_string().contains("listed twice"), "{e}");
 }
+
+/// Found by tests/fuzz.rs: a serde error quoted a long string value whole, and the field
+/// path held a long map key whole.
+#[test]
+fn scenario_errors_do_not_echo_long_values_or_keys() {
+    let text = riskstl::scenario::presets::preset_json("paper").expect("paper preset");
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let long = "k".repeat(10_000);
+    v["risk_bounds"]["definitions"] = serde_json::json!({ long.clone(): "not a number" });
+    let e = riskstl::scenario::Scenario::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().len() < 1000, "{} bytes", e.to_string().len());
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    v["control_period"] = serde_json::json!(long);
+    let e = riskstl::scenario::Scenario::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().len() < 1000, "{} bytes", e.to_string().len());
+    assert!(e.to_string().contains("column"), "{e}");
+}

@@ -2,8 +2,10 @@
 //! against published values, Gaussian closed forms against Monte Carlo and against a
 //! brute-force minimisation of the definitions, the coherence axioms, VaR's failure of
 //! subadditivity, law invariance and input validation.
+
+mod risk_support;
+use risk_support::Variates;
 use riskstl::risk::gaussian::{self, normal_cdf, normal_quantile};
-use riskstl::risk::sampling::Variates;
 use riskstl::risk::{RiskError, RiskMeasure};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {

@@ -1,8 +1,10 @@
 //! Definition 1 (STL risk semantics) against a brute-force evaluation written straight
 //! from the definition's min/max formulas, and Theorem 1 (push-down) against Definition 1
 //! on random formulas and random atom risks.
+
+mod risk_support;
+use risk_support::Variates;
 use riskstl::risk::pushdown::{push_down, AtomTree};
-use riskstl::risk::sampling::Variates;
 use riskstl::risk::semantics::{risk_of_violation, risk_with, Polarity};
 use riskstl::risk::{RiskError, RiskMeasure};
 use riskstl::stl::{Formula, Interval, Predicate, Trace};

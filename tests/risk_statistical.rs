@@ -12,8 +12,10 @@
 //! * the Gaussian VaR margin and the empirical margin give frequency ≈ δ under Gaussian
 //!   noise (4σ interval, the empirical one widened by its own sampling error);
 //! * Definition 1 risks from sampled runs agree with the closed forms.
+
+mod risk_support;
 use nalgebra::{DMatrix, DVector};
-use riskstl::risk::sampling::Variates;
+use risk_support::Variates;
 use riskstl::risk::semantics::{risk_of_violation, risk_of_violation_moments, StateMoments};
 use riskstl::risk::{tighten, RiskMeasure, TighteningMethod, TighteningSettings};
 use riskstl::stl::{Formula, Interval, Predicate, Trace};

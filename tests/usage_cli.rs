@@ -139,7 +139,7 @@ fn options_take_their_value_with_an_equals_sign_too() {
     let neg = riskstl(&["parse", "-x >= 1"]);
     assert!(neg.status.success(), "{}", stderr(&neg));
     let v: serde_json::Value = serde_json::from_slice(&neg.stdout).expect("JSON");
-    assert_eq!(v["predicates"][0]["coeffs"], serde_json::json!([-1.0]));
+    assert_eq!(v["predicates"][0]["coeffs"], serde_json::json!([[0, -1.0]]));
 }
 
 #[cfg(unix)]

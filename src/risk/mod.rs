@@ -4,7 +4,6 @@
 pub mod gaussian;
 pub mod measures;
 pub mod pushdown;
-pub mod sampling;
 pub mod semantics;
 pub mod tighten;
 pub mod walk;

@@ -63,7 +63,12 @@ impl Scenario {
         let de = &mut serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { path };
+            // a map key in the path can be as long as the input
+            let field = if path == "." {
+                String::new()
+            } else {
+                crate::stl::print::clip(&path, 200)
+            };
             // a serde message quotes the offending value, which may be megabytes long
             let message = crate::stl::print::clip(&e.into_inner().to_string(), 300);
             ScenarioError::new(field, message)

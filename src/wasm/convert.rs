@@ -261,7 +261,7 @@ pub fn from_js<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, Fa
     };
     let mut de = serde_json::Deserializer::from_str(&text);
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
+        let path = crate::stl::print::clip(&e.path().to_string(), 200);
         let mut err = json_error(&text, e.inner(), what);
         if path != "." {
             err.message = format!(
@@ -286,7 +286,7 @@ pub fn from_js<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, Fa
 pub fn from_js_value<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, FacadeError> {
     let de = serde_wasm_bindgen::Deserializer::from(value.clone());
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        let path = crate::stl::print::clip(&e.path().to_string(), 200);
         let inner = crate::stl::print::clip(&e.inner().to_string(), 300);
         FacadeError::new("json", format!("{what}.{path}: {inner}")).with_field(path)
     })

@@ -27,7 +27,7 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CliError>
     let text = read_text(path)?;
     let de = &mut serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let at = e.path().to_string();
+        let at = riskstl::stl::print::clip(&e.path().to_string(), 200);
         let at = if at == "." {
             String::new()
         } else {

@@ -1,12 +1,14 @@
-//! Seeded scalar variates for Monte Carlo checks of the risk layer (tests, benchmarks):
+//! Test support (moved out of the library, issue 14): seeded scalar variates for Monte
+//! Carlo checks of the risk layer (tests, and benches/risk.rs by `#[path]`):
 //! uniform on `(0, 1)`, uniform indices, standard normal (Box–Muller
-//! `√(−2 ln u₁) cos(2π u₂)` and the paired `sin`) from ChaCha8 bits. Only `+ − × ÷ √` and `libm` are used, so a seed gives the same numbers natively
-//! and on wasm32. Disturbance vectors come from the system layer
-//! ([`crate::system::Disturbance::sampler`]).
+//! `√(−2 ln u₁) cos(2π u₂)` and the paired `sin`) from ChaCha8 bits. Only `+ − × ÷ √`
+//! and `libm` are used, so a seed gives the same numbers natively and on wasm32.
+//! Disturbance vectors come from the system layer (`riskstl::system::Disturbance::sampler`).
+#![allow(dead_code)]
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A seeded source of uniform, normal and gamma variates.
+/// A seeded source of uniform and normal variates.
 pub struct Variates {
     rng: ChaCha8Rng,
     spare_normal: Option<f64>,
