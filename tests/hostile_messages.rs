@@ -241,7 +241,9 @@ fn scenario_with_duplicate_disturbed_states_is_an_error() {
     twice.push(states[0].clone());
     d["states"] = serde_json::Value::Array(twice);
     let s = riskstl::scenario::Scenario::from_json(&v.to_string()).unwrap();
-    let e = s.prepare().err().expect("duplicate state rejected");
+    let Err(e) = s.prepare() else {
+        panic!("duplicate state accepted")
+    };
     assert!(e.to_string().contains("listed twice"), "{e}");
 }
 
