@@ -381,6 +381,9 @@ fn run(
         .and_then(|s| s.parse().ok())
         .unwrap_or(0);
     assert!(!seeds.is_empty(), "{name}: no seeds");
+    if std::env::var_os("RISKSTL_FUZZ_REPLAY").is_some() {
+        return replay(name, target);
+    }
     let mut m = Mutator {
         rng: Rng(seed ^ fnv(name)),
         dict,
@@ -396,6 +399,14 @@ fn run(
     static QUIET: std::sync::Once = std::sync::Once::new();
     QUIET.call_once(|| std::panic::set_hook(Box::new(|_| {})));
     for i in 0..iters {
+        if i > 0 && i % 100_000 == 0 {
+            // progress of long runs (the counts so far are a result of their own)
+            eprintln!(
+                "fuzz {name}: {i} execs, {} failures, {:.0} s",
+                failures.len(),
+                started.elapsed().as_secs_f64()
+            );
+        }
         let a = m.rng.below(corpus.len());
         let b = m.rng.below(corpus.len());
         let input = m.next_input(&corpus[a], &corpus[b]);
@@ -446,6 +457,24 @@ fn run(
             failures.len()
         );
     }
+}
+
+/// `RISKSTL_FUZZ_REPLAY=1`: run the target on every saved failure of this target
+/// (`target/fuzz-failures/NAME-*.bin`) with the panic hook in place, to check a fix.
+fn replay(name: &str, target: fn(&[u8]) -> Outcome) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-failures");
+    let prefix = format!("{name}-");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if file.starts_with(&prefix) && file.ends_with(".bin") {
+            let input = std::fs::read(entry.path()).unwrap_or_default();
+            eprintln!("fuzz {name}: replay {file}");
+            target(&input);
+            n += 1;
+        }
+    }
+    eprintln!("fuzz {name}: {n} saved failures replayed clean");
 }
 
 fn fnv(s: &str) -> u64 {
