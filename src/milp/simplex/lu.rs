@@ -1,12 +1,21 @@
 //! Sparse LU factorisation of a simplex basis with product-form (eta) updates.
 //!
-//! The basis `B` (m × m, its columns given by *basis position*) is factorised left-looking
-//! (Gilbert & Peierls 1988): columns are processed in an order `q` (sparsest first, so the
-//! unit columns of logical variables come first and cost nothing), and column `k` is
-//! reduced by the earlier pivots, `w = L_{k-1}^{-1} ... L_0^{-1} b_{q_k}`, then pivoted on
-//! its largest remaining entry among the unpivoted rows (partial pivoting). This gives
-//! `Π B Q = L U` with `L` unit lower triangular (stored by columns, indexed by original
-//! rows) and `U` upper triangular (stored by columns, indexed by pivot order).
+//! The basis `B` (m × m, its columns given by *basis position*) is factorised by right-
+//! looking Gaussian elimination with Markowitz pivoting and threshold partial pivoting
+//! (Markowitz 1957; Suhl & Suhl 1990, "Computing sparse LU factorizations for large-scale
+//! linear programming bases"): at each step the pivot `(r, c)` of the active submatrix
+//! minimises `(row count − 1)(column count − 1)` among the entries with `|a_rc| ≥ u
+//! max_i |a_ic|` (`u = `[`THRESHOLD`]), searched by increasing count over at most
+//! [`SEARCH`] columns and rows (columns and rows kept in count buckets). Singletons cost
+//! nothing and come first, so the unit columns of logicals and the triangular part of a
+//! simplex basis are taken without any fill; row singletons are taken whatever their
+//! size relative to their column (they cause no fill and no growth).
+//!
+//! The factors are `L` (unit lower triangular, by pivot step) and `U` (upper triangular,
+//! by pivot step, diagonal apart), each kept by columns and by rows so that every
+//! triangular solve is column-oriented and skips zero entries of the right-hand side
+//! (sparse right-hand sides then cost little beyond the `O(m)` sweep). Everything is
+//! indexed by original rows, so no permutation is applied inside the solves.
 //!
 //! A basis change at position `r` with entering column `a` (whose FTRAN is `α = B^{-1} a`)
 //! is recorded as an eta matrix `E = I + (α − e_r) e_rᵀ`, `B' = B E`, so `B'^{-1} = E^{-1}
@@ -15,29 +24,218 @@
 
 #![allow(clippy::needless_range_loop)]
 
-/// Entries below this magnitude are dropped from the factors.
+/// Entries below this magnitude are dropped from the factors and etas.
 const DROP: f64 = 1e-14;
+/// Threshold of the partial pivoting: a pivot is at least this fraction of its column's
+/// largest active entry.
+const THRESHOLD: f64 = 0.1;
+/// Columns and rows examined by the Markowitz search once a candidate is known.
+const SEARCH: usize = 4;
+/// A column whose active entries are all below this fraction of its original largest
+/// entry (and below it absolutely) is numerically dependent.
+const SINGULAR: f64 = 1e-11;
+/// The kernel is finished as a dense matrix once its active entries reach this fraction of
+/// (remaining rows × remaining columns), if it has at least [`DENSE_MIN`] columns and at
+/// most [`DENSE_MAX_AREA`] cells.
+const DENSE: f64 = 0.15;
+/// See [`DENSE`].
+const DENSE_MIN: usize = 16;
+/// See [`DENSE`] (2²⁵ cells, 256 MiB).
+const DENSE_MAX_AREA: usize = 1 << 25;
+/// "None" marker.
+const NONE: usize = usize::MAX;
 
-/// One eta matrix: (position r, pivot α_r, other entries (i, α_i)).
-type Eta = (usize, f64, Vec<(usize, f64)>);
+/// A sparse matrix stored by lines (columns or rows): line `k` is
+/// `idx[start[k]..start[k + 1]]` with values `val[...]`.
+#[derive(Clone, Debug, Default)]
+struct Lines {
+    start: Vec<usize>,
+    idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Lines {
+    fn clear(&mut self) {
+        self.start.clear();
+        self.start.push(0);
+        self.idx.clear();
+        self.val.clear();
+    }
+
+    fn push(&mut self, i: usize, v: f64) {
+        self.idx.push(i);
+        self.val.push(v);
+    }
+
+    fn close(&mut self) {
+        self.start.push(self.idx.len());
+    }
+
+    fn line(&self, k: usize) -> (&[usize], &[f64]) {
+        let (a, b) = (self.start[k], self.start[k + 1]);
+        (&self.idx[a..b], &self.val[a..b])
+    }
+
+    fn lines(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    /// The transpose of `self` (lines `0..lines()`, entries pointing to `0..n`) as lines
+    /// indexed by `key[entry index]`, entries pointing to `at[line]`.
+    fn transpose_into(&self, out: &mut Lines, n: usize, key: &[usize], at: &[usize]) {
+        let mut count = vec![0usize; n + 1];
+        for &i in &self.idx {
+            count[key[i] + 1] += 1;
+        }
+        for k in 0..n {
+            count[k + 1] += count[k];
+        }
+        out.start.clear();
+        out.start.extend_from_slice(&count);
+        out.idx.clear();
+        out.idx.resize(self.idx.len(), 0);
+        out.val.clear();
+        out.val.resize(self.idx.len(), 0.0);
+        for k in 0..self.lines() {
+            let (idx, val) = self.line(k);
+            for (&i, &v) in idx.iter().zip(val) {
+                let t = key[i];
+                let p = count[t];
+                count[t] += 1;
+                out.idx[p] = at[k];
+                out.val[p] = v;
+            }
+        }
+    }
+
+    fn nnz(&self) -> usize {
+        self.idx.len()
+    }
+}
+
+/// Doubly linked buckets of items by count.
+#[derive(Clone, Debug, Default)]
+struct Buckets {
+    head: Vec<usize>,
+    next: Vec<usize>,
+    prev: Vec<usize>,
+    /// Bucket of each item (NONE: not in any).
+    at: Vec<usize>,
+}
+
+impl Buckets {
+    fn reset(&mut self, items: usize, counts: usize) {
+        self.head.clear();
+        self.head.resize(counts + 1, NONE);
+        for v in [&mut self.next, &mut self.prev, &mut self.at] {
+            v.clear();
+            v.resize(items, NONE);
+        }
+    }
+
+    fn insert(&mut self, x: usize, count: usize) {
+        let count = count.min(self.head.len() - 1);
+        let h = self.head[count];
+        self.next[x] = h;
+        self.prev[x] = NONE;
+        if h != NONE {
+            self.prev[h] = x;
+        }
+        self.head[count] = x;
+        self.at[x] = count;
+    }
+
+    fn remove(&mut self, x: usize) {
+        let b = self.at[x];
+        if b == NONE {
+            return;
+        }
+        let (p, n) = (self.prev[x], self.next[x]);
+        if p == NONE {
+            self.head[b] = n;
+        } else {
+            self.next[p] = n;
+        }
+        if n != NONE {
+            self.prev[n] = p;
+        }
+        self.at[x] = NONE;
+    }
+
+    fn moveto(&mut self, x: usize, count: usize) {
+        self.remove(x);
+        self.insert(x, count);
+    }
+}
+
+/// Work space of the factorisation (kept between factorisations for its allocations).
+#[derive(Clone, Debug, Default)]
+struct Active {
+    /// Active entries of each column (position): (row, value).
+    col: Vec<Vec<(usize, f64)>>,
+    /// Active columns of each row.
+    row: Vec<Vec<usize>>,
+    cols: Buckets,
+    rows: Buckets,
+    /// Largest |entry| of each active column (NaN: to recompute).
+    colmax: Vec<f64>,
+    /// Singularity tolerance of each column.
+    tol: Vec<f64>,
+    /// Row → index in the column being updated.
+    mark: Vec<usize>,
+}
+
+impl Active {
+    fn colmax(&mut self, c: usize) -> f64 {
+        let v = self.colmax[c];
+        if !v.is_nan() {
+            return v;
+        }
+        let v = self.col[c].iter().fold(0.0f64, |a, &(_, x)| a.max(x.abs()));
+        self.colmax[c] = v;
+        v
+    }
+
+    fn value(&self, r: usize, c: usize) -> f64 {
+        self.col[c]
+            .iter()
+            .find(|&&(i, _)| i == r)
+            .map_or(0.0, |&(_, v)| v)
+    }
+}
+
+/// One eta matrix of the product form: position, pivot, other entries.
+#[derive(Clone, Debug, Default)]
+struct Etas {
+    pos: Vec<usize>,
+    piv: Vec<f64>,
+    lines: Lines,
+}
 
 /// A factorised basis.
 #[derive(Clone, Debug, Default)]
 pub(super) struct BasisLu {
     m: usize,
-    /// Column (basis position) processed at step k.
-    q: Vec<usize>,
     /// Pivot row of step k.
-    p: Vec<usize>,
-    /// L column of step k: (original row, multiplier), rows unpivoted at step k.
-    l: Vec<Vec<(usize, f64)>>,
-    /// U column of step k: (step j < k, value).
-    u: Vec<Vec<(usize, f64)>>,
+    prow: Vec<usize>,
+    /// Pivot column (basis position) of step k.
+    pcol: Vec<usize>,
     /// Diagonal of U.
     diag: Vec<f64>,
-    /// Eta file: (position r, pivot α_r, other entries (i, α_i)).
-    etas: Vec<Eta>,
+    /// Step of each row (NONE: unpivoted).
+    step_of_row: Vec<usize>,
+    /// L by columns: line k = column of step k, entries (row, multiplier).
+    lcol: Lines,
+    /// L by rows: line k = row `prow[k]`, entries (pivot row of the earlier step, l).
+    lrow: Lines,
+    /// U by rows: line k = row of step k without the diagonal, entries (pivot row of the
+    /// later column's step, value).
+    urow: Lines,
+    /// U by columns: line k = column of step k, entries (pivot row of the earlier step, value).
+    ucol: Lines,
+    etas: Etas,
     work: Vec<f64>,
+    active: Active,
 }
 
 /// The factorisation found the basis (numerically) singular at these basis positions;
@@ -57,144 +255,380 @@ impl BasisLu {
     /// [`Singular`] with the dependent positions and the uncovered rows; the caller
     /// replaces those columns by the logicals of the rows and factorises again.
     pub(super) fn factor(&mut self, cols: &[Vec<(usize, f64)>]) -> Result<(), Singular> {
-        use std::cmp::Reverse;
-        use std::collections::BinaryHeap;
         let m = cols.len();
         self.m = m;
-        self.etas.clear();
-        let mut order: Vec<usize> = (0..m).collect();
-        order.sort_by_key(|&i| (cols[i].len(), i));
-        self.q.clear();
-        self.p.clear();
-        self.l.clear();
-        self.u.clear();
+        self.etas.pos.clear();
+        self.etas.piv.clear();
+        self.etas.lines.clear();
+        self.prow.clear();
+        self.pcol.clear();
         self.diag.clear();
-        // Step at which each row was pivoted (usize::MAX: not yet).
-        let mut step_of = vec![usize::MAX; m];
-        self.work.clear();
-        self.work.resize(m, 0.0);
-        let mut w = std::mem::take(&mut self.work);
-        let mut nz: Vec<usize> = Vec::new();
-        let mut mark = vec![false; m];
-        let mut heap: BinaryHeap<Reverse<usize>> = BinaryHeap::new();
-        let mut bad = Vec::new();
-        for &c in &order {
-            for &(r, v) in &cols[c] {
-                if !mark[r] {
-                    mark[r] = true;
-                    nz.push(r);
-                    if step_of[r] != usize::MAX {
-                        heap.push(Reverse(step_of[r]));
-                    }
-                }
-                w[r] += v;
-            }
-            // Eliminate with the earlier pivots in step order; fill-in can only reach
-            // rows pivoted later, which join the heap.
-            let mut ucol = Vec::new();
-            while let Some(Reverse(j)) = heap.pop() {
-                let x = w[self.p[j]];
-                if x == 0.0 {
+        self.lcol.clear();
+        self.urow.clear();
+        let mut a = std::mem::take(&mut self.active);
+        a.col.resize_with(m, Vec::new);
+        a.row.resize_with(m, Vec::new);
+        a.col.truncate(m);
+        a.row.truncate(m);
+        a.col.iter_mut().for_each(Vec::clear);
+        a.row.iter_mut().for_each(Vec::clear);
+        a.mark.clear();
+        a.mark.resize(m, NONE);
+        a.tol.clear();
+        a.colmax.clear();
+        // Columns with duplicate rows summed, zeros dropped.
+        for (c, col) in cols.iter().enumerate() {
+            let dst = &mut a.col[c];
+            for &(r, v) in col {
+                if r >= m {
                     continue;
                 }
-                ucol.push((j, x));
-                for &(i, lv) in &self.l[j] {
-                    if !mark[i] {
-                        mark[i] = true;
-                        nz.push(i);
-                        if step_of[i] != usize::MAX {
-                            heap.push(Reverse(step_of[i]));
+                if a.mark[r] == NONE {
+                    a.mark[r] = dst.len();
+                    dst.push((r, v));
+                } else {
+                    dst[a.mark[r]].1 += v;
+                }
+            }
+            for &(r, _) in dst.iter() {
+                a.mark[r] = NONE;
+            }
+            dst.retain(|&(_, v)| v != 0.0);
+            let big = dst.iter().fold(0.0f64, |s, &(_, v)| s.max(v.abs()));
+            a.tol.push(SINGULAR * big.max(1.0));
+            a.colmax.push(big);
+            for &(r, _) in dst.iter() {
+                a.row[r].push(c);
+            }
+        }
+        a.cols.reset(m, m);
+        a.rows.reset(m, m);
+        for c in 0..m {
+            a.cols.insert(c, a.col[c].len());
+        }
+        for r in 0..m {
+            a.rows.insert(r, a.row[r].len());
+        }
+        let mut bad = Vec::new();
+        let mut touched_rows: Vec<usize> = Vec::new();
+        let mut lrows: Vec<(usize, f64)> = Vec::new();
+        let mut ucols: Vec<(usize, f64)> = Vec::new();
+        let mut left = m;
+        let mut nnz: usize = a.col.iter().map(Vec::len).sum();
+        while left > 0 {
+            // A dense enough kernel without singletons is finished as a dense matrix.
+            let rows_left = m - self.prow.len();
+            let area = rows_left * left;
+            let singletons = a.cols.head[1] != NONE || a.rows.head[1] != NONE;
+            if !singletons
+                && left >= DENSE_MIN
+                && area <= DENSE_MAX_AREA
+                && nnz as f64 >= DENSE * area as f64
+            {
+                self.dense_kernel(&mut a, &mut bad);
+                break;
+            }
+            left -= 1;
+            let (r, c, piv) = match search(&mut a) {
+                Pick::Pivot(r, c, v) => (r, c, v),
+                Pick::Dependent(c) => {
+                    // Drop the column: its entries leave their rows.
+                    a.cols.remove(c);
+                    let col = std::mem::take(&mut a.col[c]);
+                    nnz -= col.len();
+                    for &(i, _) in &col {
+                        remove_from(&mut a.row[i], c);
+                        a.rows.moveto(i, a.row[i].len());
+                    }
+                    a.col[c] = col;
+                    a.col[c].clear();
+                    bad.push(c);
+                    continue;
+                }
+            };
+            // L: the pivot column below the pivot.
+            a.cols.remove(c);
+            a.rows.remove(r);
+            let col = std::mem::take(&mut a.col[c]);
+            nnz -= col.len();
+            lrows.clear();
+            touched_rows.clear();
+            for &(i, v) in &col {
+                if i == r {
+                    continue;
+                }
+                remove_from(&mut a.row[i], c);
+                touched_rows.push(i);
+                let l = v / piv;
+                if l.abs() > DROP {
+                    lrows.push((i, l));
+                }
+            }
+            a.col[c] = col;
+            a.col[c].clear();
+            // U: the pivot row right of the pivot.
+            let row = std::mem::take(&mut a.row[r]);
+            ucols.clear();
+            for &j in &row {
+                if j == c {
+                    continue;
+                }
+                let cj = &mut a.col[j];
+                if let Some(p) = cj.iter().position(|&(i, _)| i == r) {
+                    let (_, u) = cj.swap_remove(p);
+                    ucols.push((j, u));
+                    nnz -= 1;
+                }
+            }
+            a.row[r] = row;
+            a.row[r].clear();
+            // Rank-one update of the columns of U by the rows of L.
+            for &(j, u) in &ucols {
+                if !lrows.is_empty() {
+                    for (p, &(i, _)) in a.col[j].iter().enumerate() {
+                        a.mark[i] = p;
+                    }
+                    for &(i, l) in &lrows {
+                        let p = a.mark[i];
+                        if p == NONE {
+                            a.col[j].push((i, -l * u));
+                            a.row[i].push(j);
+                            nnz += 1;
+                        } else {
+                            a.col[j][p].1 -= l * u;
                         }
                     }
-                    w[i] -= lv * x;
-                }
-            }
-            // Pivot: the largest unpivoted entry.
-            let mut best = (usize::MAX, 0.0f64);
-            for &i in &nz {
-                let x = w[i];
-                if step_of[i] == usize::MAX && x.abs() > best.1 {
-                    best = (i, x.abs());
-                }
-            }
-            let scale = cols[c].iter().fold(0.0f64, |a, &(_, v)| a.max(v.abs()));
-            if best.0 == usize::MAX || best.1 <= 1e-11 * scale.max(1.0) {
-                bad.push(c);
-            } else {
-                let (pr, piv) = (best.0, w[best.0]);
-                let mut lcol = Vec::new();
-                for &i in &nz {
-                    if i != pr && step_of[i] == usize::MAX && w[i].abs() > DROP {
-                        lcol.push((i, w[i] / piv));
+                    for &(i, _) in &a.col[j] {
+                        a.mark[i] = NONE;
                     }
                 }
-                step_of[pr] = self.p.len();
-                self.q.push(c);
-                self.p.push(pr);
-                self.l.push(lcol);
-                ucol.retain(|&(_, x)| x.abs() > DROP);
-                self.u.push(ucol);
-                self.diag.push(piv);
+                a.colmax[j] = f64::NAN;
+                a.cols.moveto(j, a.col[j].len());
             }
-            for &i in &nz {
-                w[i] = 0.0;
-                mark[i] = false;
+            for &i in &touched_rows {
+                a.rows.moveto(i, a.row[i].len());
             }
-            nz.clear();
+            // Record the step.
+            self.push_step(r, c, piv);
+            for &(i, l) in &lrows {
+                self.lcol.push(i, l);
+            }
+            self.lcol.close();
+            for &(j, u) in &ucols {
+                if u.abs() > DROP {
+                    self.urow.push(j, u);
+                }
+            }
+            self.urow.close();
         }
-        self.work = w;
-        if bad.is_empty() {
-            Ok(())
-        } else {
-            let rows = (0..m).filter(|&i| step_of[i] == usize::MAX).collect();
-            Err(Singular {
+        self.active = a;
+        self.step_of_row.clear();
+        self.step_of_row.resize(m, NONE);
+        for (k, &r) in self.prow.iter().enumerate() {
+            self.step_of_row[r] = k;
+        }
+        if !bad.is_empty() {
+            let rows = (0..m).filter(|&i| self.step_of_row[i] == NONE).collect();
+            return Err(Singular {
                 positions: bad,
                 rows,
-            })
+            });
         }
+        // U's entries point to positions: make them point to the pivot rows of those
+        // positions' steps, and build the other orientations.
+        let mut step_of_col = vec![NONE; m];
+        for (k, &c) in self.pcol.iter().enumerate() {
+            step_of_col[c] = k;
+        }
+        for j in self.urow.idx.iter_mut() {
+            *j = self.prow[step_of_col[*j]];
+        }
+        // lrow: line = step of the entry's row, entries = prow of the column's step.
+        self.lcol
+            .transpose_into(&mut self.lrow, m, &self.step_of_row, &self.prow);
+        self.urow
+            .transpose_into(&mut self.ucol, m, &self.step_of_row, &self.prow);
+        self.work.clear();
+        self.work.resize(m, 0.0);
+        Ok(())
+    }
+
+    /// Finish the factorisation of the active submatrix as a dense matrix: right-looking
+    /// elimination with partial pivoting (largest entry of the column), columns sparsest
+    /// first; a column whose largest remaining entry is below its tolerance is dependent.
+    fn dense_kernel(&mut self, a: &mut Active, bad: &mut Vec<usize>) {
+        let m = self.m;
+        let mut done_row = vec![false; m];
+        for &r in &self.prow {
+            done_row[r] = true;
+        }
+        let rows: Vec<usize> = (0..m).filter(|&r| !done_row[r]).collect();
+        let mut cols: Vec<usize> = (0..m).filter(|&c| a.cols.at[c] != NONE).collect();
+        cols.sort_by_key(|&c| (a.col[c].len(), c));
+        let (nr, nc) = (rows.len(), cols.len());
+        // Column-major nr × nc; `rmap[i]` is the original row now in dense row i.
+        let mut d = vec![0.0; nr * nc];
+        let mut local = vec![NONE; m];
+        for (i, &r) in rows.iter().enumerate() {
+            local[r] = i;
+        }
+        for (j, &c) in cols.iter().enumerate() {
+            for &(r, v) in &a.col[c] {
+                d[j * nr + local[r]] = v;
+            }
+            a.col[c].clear();
+            a.cols.remove(c);
+        }
+        for &r in &rows {
+            a.row[r].clear();
+            a.rows.remove(r);
+        }
+        let mut rmap = rows;
+        let mut k = 0; // pivots done in the dense phase (= next pivot's dense row)
+        for j in 0..nc {
+            let c = cols[j];
+            let col = &d[j * nr..(j + 1) * nr];
+            let mut p = k;
+            let mut big = 0.0f64;
+            for i in k..nr {
+                if col[i].abs() > big {
+                    big = col[i].abs();
+                    p = i;
+                }
+            }
+            if k >= nr || big <= a.tol[c] {
+                bad.push(c);
+                continue;
+            }
+            if p != k {
+                for jj in 0..nc {
+                    d.swap(jj * nr + p, jj * nr + k);
+                }
+                rmap.swap(p, k);
+            }
+            let piv = d[j * nr + k];
+            for i in k + 1..nr {
+                d[j * nr + i] /= piv;
+            }
+            self.push_step(rmap[k], c, piv);
+            for i in k + 1..nr {
+                let l = d[j * nr + i];
+                if l.abs() > DROP {
+                    self.lcol.push(rmap[i], l);
+                }
+            }
+            self.lcol.close();
+            let (head, tail) = d.split_at_mut((j + 1) * nr);
+            let lcol = &head[j * nr..];
+            for jj in j + 1..nc {
+                let dst = &mut tail[(jj - j - 1) * nr..(jj - j) * nr];
+                let u = dst[k];
+                if u == 0.0 {
+                    continue;
+                }
+                if u.abs() > DROP {
+                    self.urow.push(cols[jj], u);
+                }
+                for i in k + 1..nr {
+                    dst[i] -= lcol[i] * u;
+                }
+            }
+            self.urow.close();
+            k += 1;
+        }
+    }
+
+    fn push_step(&mut self, r: usize, c: usize, piv: f64) {
+        self.prow.push(r);
+        self.pcol.push(c);
+        self.diag.push(piv);
     }
 
     /// Number of eta updates since the last factorisation.
     pub(super) fn updates(&self) -> usize {
-        self.etas.len()
+        self.etas.pos.len()
+    }
+
+    /// Nonzeros of `L`, `U` (diagonal included) and the eta file.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(super) fn nnz(&self) -> (usize, usize, usize) {
+        (
+            self.lcol.nnz(),
+            self.urow.nnz() + self.diag.len(),
+            self.etas.lines.nnz() + self.etas.pos.len(),
+        )
+    }
+
+    /// Solve `L U v = b` in place, `b` indexed by rows on entry and on exit (`v_k` at row
+    /// `prow[k]`).
+    fn solve_lu(&self, b: &mut [f64]) {
+        let n = self.prow.len();
+        for k in 0..n {
+            let x = b[self.prow[k]];
+            if x != 0.0 {
+                let (idx, val) = self.lcol.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    b[i] -= l * x;
+                }
+            }
+        }
+        for k in (0..n).rev() {
+            let r = self.prow[k];
+            let x = b[r];
+            if x != 0.0 {
+                let v = x / self.diag[k];
+                b[r] = v;
+                let (idx, val) = self.ucol.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    b[i] -= u * v;
+                }
+            }
+        }
+    }
+
+    /// Solve `(L U)ᵀ y = g` in place, `g` indexed by rows (`g_k` at row `prow[k]`).
+    fn solve_lu_t(&self, w: &mut [f64]) {
+        let n = self.prow.len();
+        for k in 0..n {
+            let r = self.prow[k];
+            let x = w[r];
+            if x != 0.0 {
+                let v = x / self.diag[k];
+                w[r] = v;
+                let (idx, val) = self.urow.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    w[i] -= u * v;
+                }
+            }
+        }
+        for k in (0..n).rev() {
+            let y = w[self.prow[k]];
+            if y != 0.0 {
+                let (idx, val) = self.lrow.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    w[i] -= l * y;
+                }
+            }
+        }
     }
 
     /// Solve `B z = b` in place (`b` indexed by rows on entry, by basis positions on exit).
     pub(super) fn ftran(&mut self, b: &mut [f64]) {
-        let m = self.m;
-        // y_k = reduced b at pivot k.
-        let mut y = std::mem::take(&mut self.work);
-        y.resize(m, 0.0);
-        for k in 0..m {
-            let x = b[self.p[k]];
-            y[k] = x;
-            if x != 0.0 {
-                for &(i, lv) in &self.l[k] {
-                    b[i] -= lv * x;
-                }
-            }
+        self.solve_lu(b);
+        let mut w = std::mem::take(&mut self.work);
+        w.resize(self.m, 0.0);
+        for (k, &r) in self.prow.iter().enumerate() {
+            w[self.pcol[k]] = b[r];
         }
-        // Back substitution U v = y, v_k is the component of position q_k.
-        for k in (0..m).rev() {
-            if y[k] == 0.0 {
-                continue;
-            }
-            let v = y[k] / self.diag[k];
-            y[k] = v;
-            for &(j, uv) in &self.u[k] {
-                y[j] -= uv * v;
-            }
-        }
-        for k in 0..m {
-            b[self.q[k]] = y[k];
-            y[k] = 0.0;
-        }
-        self.work = y;
-        for (r, piv, col) in &self.etas {
-            let zr = b[*r] / piv;
-            b[*r] = zr;
+        b.copy_from_slice(&w[..b.len()]);
+        w.iter_mut().for_each(|x| *x = 0.0);
+        self.work = w;
+        for (e, &r) in self.etas.pos.iter().enumerate() {
+            let zr = b[r] / self.etas.piv[e];
+            b[r] = zr;
             if zr != 0.0 {
-                for &(i, a) in col {
+                let (idx, val) = self.etas.lines.line(e);
+                for (&i, &a) in idx.iter().zip(val) {
                     b[i] -= a * zr;
                 }
             }
@@ -203,51 +637,148 @@ impl BasisLu {
 
     /// Solve `Bᵀ y = c` in place (`c` indexed by basis positions on entry, rows on exit).
     pub(super) fn btran(&mut self, c: &mut [f64]) {
-        let m = self.m;
-        for (r, piv, col) in self.etas.iter().rev() {
-            let mut s = c[*r];
-            for &(i, a) in col {
+        for e in (0..self.etas.pos.len()).rev() {
+            let r = self.etas.pos[e];
+            let (idx, val) = self.etas.lines.line(e);
+            let mut s = c[r];
+            for (&i, &a) in idx.iter().zip(val) {
                 s -= a * c[i];
             }
-            c[*r] = s / piv;
+            c[r] = s / self.etas.piv[e];
         }
-        let mut h = std::mem::take(&mut self.work);
-        h.resize(m, 0.0);
-        // Uᵀ h = g with g_k = c[q_k].
-        for k in 0..m {
-            let mut s = c[self.q[k]];
-            for &(j, uv) in &self.u[k] {
-                s -= uv * h[j];
-            }
-            h[k] = s / self.diag[k];
+        let mut w = std::mem::take(&mut self.work);
+        w.resize(self.m, 0.0);
+        for (k, &r) in self.prow.iter().enumerate() {
+            w[r] = c[self.pcol[k]];
         }
-        // r[p_k] = h_k − Σ l_ik r[i], in reverse pivot order.
-        for k in (0..m).rev() {
-            let mut s = h[k];
-            for &(i, lv) in &self.l[k] {
-                s -= lv * c[i];
-            }
-            c[self.p[k]] = s;
-        }
-        h.iter_mut().for_each(|x| *x = 0.0);
-        self.work = h;
+        self.solve_lu_t(&mut w);
+        c.copy_from_slice(&w[..c.len()]);
+        w.iter_mut().for_each(|x| *x = 0.0);
+        self.work = w;
     }
 
     /// Record the replacement of basis position `r` by a column with FTRAN `alpha`.
     pub(super) fn update(&mut self, r: usize, alpha: &[f64]) {
-        let col = alpha
-            .iter()
-            .enumerate()
-            .filter(|&(i, a)| i != r && a.abs() > DROP)
-            .map(|(i, &a)| (i, a))
-            .collect();
-        self.etas.push((r, alpha[r], col));
+        for (i, &a) in alpha.iter().enumerate() {
+            if i != r && a.abs() > DROP {
+                self.etas.lines.push(i, a);
+            }
+        }
+        self.etas.lines.close();
+        self.etas.pos.push(r);
+        self.etas.piv.push(alpha[r]);
+    }
+}
+
+/// Remove `x` from `v` (order not kept).
+fn remove_from(v: &mut Vec<usize>, x: usize) {
+    if let Some(p) = v.iter().position(|&y| y == x) {
+        v.swap_remove(p);
+    }
+}
+
+/// What the Markowitz search found.
+enum Pick {
+    /// Pivot row, column and value.
+    Pivot(usize, usize, f64),
+    /// A column with no acceptable entry left.
+    Dependent(usize),
+}
+
+/// The Markowitz search with threshold pivoting (see the module documentation).
+fn search(a: &mut Active) -> Pick {
+    if let Some(&c) = a.cols.head.first().filter(|&&c| c != NONE) {
+        return Pick::Dependent(c);
+    }
+    let m = a.cols.head.len() - 1;
+    // (cost, row, column, value)
+    let mut best: Option<(usize, usize, usize, f64)> = None;
+    let mut seen = 0;
+    for cnt in 1..=m {
+        let mut c = a.cols.head[cnt];
+        while c != NONE {
+            let next = a.cols.next[c];
+            let big = a.colmax(c);
+            if big <= a.tol[c] {
+                return Pick::Dependent(c);
+            }
+            for &(i, v) in &a.col[c] {
+                if v.abs() >= THRESHOLD * big {
+                    let cost = (a.row[i].len() - 1) * (cnt - 1);
+                    if best.is_none_or(|b| cost < b.0) {
+                        best = Some((cost, i, c, v));
+                    }
+                }
+            }
+            seen += 1;
+            if let Some(b) = best {
+                if b.0 <= (cnt - 1) * (cnt - 1) || seen >= SEARCH {
+                    return Pick::Pivot(b.1, b.2, b.3);
+                }
+            }
+            c = next;
+        }
+        let mut r = a.rows.head[cnt];
+        while r != NONE {
+            let next = a.rows.next[r];
+            for k in 0..a.row[r].len() {
+                let j = a.row[r][k];
+                let v = a.value(r, j);
+                let ok = if cnt == 1 {
+                    v.abs() > a.tol[j]
+                } else {
+                    v.abs() >= THRESHOLD * a.colmax(j) && v.abs() > a.tol[j]
+                };
+                if ok {
+                    let cost = (cnt - 1) * (a.col[j].len() - 1);
+                    if best.is_none_or(|b| cost < b.0) {
+                        best = Some((cost, r, j, v));
+                    }
+                }
+            }
+            seen += 1;
+            if let Some(b) = best {
+                if b.0 <= cnt * (cnt - 1) || seen >= SEARCH {
+                    return Pick::Pivot(b.1, b.2, b.3);
+                }
+            }
+            r = next;
+        }
+    }
+    match best {
+        Some(b) => Pick::Pivot(b.1, b.2, b.3),
+        // Unreachable while an active column remains (the bucket-0 test above), kept total.
+        None => Pick::Dependent(
+            (0..a.col.len())
+                .find(|&c| a.cols.at[c] != NONE)
+                .unwrap_or(0),
+        ),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    type Cols = Vec<Vec<(usize, f64)>>;
+
+    /// xorshift64*: a small deterministic generator for the tests.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        fn unif(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+    }
 
     fn dense(cols: &[Vec<(usize, f64)>]) -> Vec<Vec<f64>> {
         let m = cols.len();
@@ -260,7 +791,150 @@ mod tests {
         b
     }
 
-    fn sample() -> Vec<Vec<(usize, f64)>> {
+    fn transpose(a: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let m = a.len();
+        (0..m).map(|j| (0..m).map(|i| a[i][j]).collect()).collect()
+    }
+
+    /// Dense Gaussian elimination with partial pivoting: the solution of `a x = b`, or
+    /// `None` if a pivot is below `1e-9` times the largest entry (numerically singular).
+    fn dense_solve(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
+        let m = a.len();
+        let mut a: Vec<Vec<f64>> = a.to_vec();
+        let mut b = b.to_vec();
+        let scale = a
+            .iter()
+            .flatten()
+            .fold(0.0f64, |s, v| s.max(v.abs()))
+            .max(1.0);
+        for k in 0..m {
+            let p = (k..m).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
+            if a[p][k].abs() <= 1e-9 * scale {
+                return None;
+            }
+            a.swap(k, p);
+            b.swap(k, p);
+            for i in k + 1..m {
+                let f = a[i][k] / a[k][k];
+                if f != 0.0 {
+                    for j in k..m {
+                        a[i][j] -= f * a[k][j];
+                    }
+                    b[i] -= f * b[k];
+                }
+            }
+        }
+        let mut x = vec![0.0; m];
+        for k in (0..m).rev() {
+            let s: f64 = (k + 1..m).map(|j| a[k][j] * x[j]).sum();
+            x[k] = (b[k] - s) / a[k][k];
+        }
+        Some(x)
+    }
+
+    /// Rank of a dense matrix (elimination with full pivoting, relative tolerance 1e-9).
+    fn rank(a: &[Vec<f64>]) -> usize {
+        let m = a.len();
+        let mut a: Vec<Vec<f64>> = a.to_vec();
+        let scale = a
+            .iter()
+            .flatten()
+            .fold(0.0f64, |s, v| s.max(v.abs()))
+            .max(1.0);
+        let mut r = 0;
+        let mut used_row = vec![false; m];
+        let mut used_col = vec![false; m];
+        loop {
+            let mut best = (0, 0, 0.0f64);
+            for i in (0..m).filter(|&i| !used_row[i]) {
+                for j in (0..m).filter(|&j| !used_col[j]) {
+                    if a[i][j].abs() > best.2 {
+                        best = (i, j, a[i][j].abs());
+                    }
+                }
+            }
+            if best.2 <= 1e-9 * scale {
+                return r;
+            }
+            let (p, q, _) = best;
+            used_row[p] = true;
+            used_col[q] = true;
+            r += 1;
+            for i in (0..m).filter(|&i| !used_row[i]) {
+                let f = a[i][q] / a[p][q];
+                for j in 0..m {
+                    a[i][j] -= f * a[p][j];
+                }
+            }
+        }
+    }
+
+    /// A random sparse basis of order `m`: about a third unit columns (logicals, −1 at a
+    /// row of their own), the rest with a few entries in [−1, 1]; nonsingular by the
+    /// dense oracle (retried until it is).
+    fn random_basis(rng: &mut Rng, m: usize, per_col: usize) -> Cols {
+        loop {
+            let mut rows: Vec<usize> = (0..m).collect();
+            for i in (1..m).rev() {
+                rows.swap(i, rng.below(i + 1));
+            }
+            let cols: Cols = (0..m)
+                .map(|c| {
+                    if rng.unif() < 0.33 {
+                        vec![(rows[c], -1.0)]
+                    } else {
+                        let k = 1 + rng.below(per_col);
+                        let mut v: Vec<(usize, f64)> = (0..k)
+                            .map(|_| (rng.below(m), 2.0 * rng.unif() - 1.0))
+                            .collect();
+                        v.push((rows[c], 0.5 + rng.unif()));
+                        v
+                    }
+                })
+                .collect();
+            if rank(&dense(&cols)) == m {
+                return cols;
+            }
+        }
+    }
+
+    fn random_vec(rng: &mut Rng, m: usize, density: f64) -> Vec<f64> {
+        (0..m)
+            .map(|_| {
+                if rng.unif() < density {
+                    2.0 * rng.unif() - 1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+        let s = b.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * s)
+    }
+
+    /// FTRAN and BTRAN of `lu` against the dense oracle on `cols`, for a dense and a
+    /// sparse right-hand side.
+    fn check_solves(lu: &mut BasisLu, cols: &Cols, rng: &mut Rng) {
+        let m = cols.len();
+        let b = dense(cols);
+        let bt = transpose(&b);
+        for density in [1.0, 0.1] {
+            let rhs = random_vec(rng, m, density);
+            let want = dense_solve(&b, &rhs).expect("nonsingular basis");
+            let mut z = rhs.clone();
+            lu.ftran(&mut z);
+            assert!(close(&z, &want, 1e-8), "ftran m={m}\n{z:?}\n{want:?}");
+            let want = dense_solve(&bt, &rhs).expect("nonsingular basis");
+            let mut y = rhs.clone();
+            lu.btran(&mut y);
+            assert!(close(&y, &want, 1e-8), "btran m={m}\n{y:?}\n{want:?}");
+        }
+    }
+
+    fn sample() -> Cols {
         vec![
             vec![(0, 2.0), (2, 1.0)],
             vec![(1, -1.0)],
@@ -287,7 +961,77 @@ mod tests {
         for j in 0..4 {
             let s: f64 = (0..4).map(|i| b[i][j] * y[i]).sum();
             assert!((s - rhs[j]).abs() < 1e-12, "col {j}: {s}");
+        } // The empty basis (a problem without rows).
+        lu.factor(&[]).unwrap();
+        let mut e: [f64; 0] = [];
+        lu.ftran(&mut e);
+        lu.btran(&mut e);
+    }
+
+    #[test]
+    fn random_sparse_bases_match_the_dense_oracle() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut lu = BasisLu::default();
+        for trial in 0..200 {
+            let m = 1 + trial % 40;
+            let cols = random_basis(&mut rng, m, 1 + trial % 5);
+            lu.factor(&cols)
+                .unwrap_or_else(|e| panic!("trial {trial}: {e:?}"));
+            check_solves(&mut lu, &cols, &mut rng);
         }
+        // Larger and denser: the Markowitz kernel, not only singletons.
+        for trial in 0..6 {
+            let m = 120;
+            let cols = random_basis(&mut rng, m, 12);
+            lu.factor(&cols)
+                .unwrap_or_else(|e| panic!("large trial {trial}: {e:?}"));
+            check_solves(&mut lu, &cols, &mut rng);
+        }
+    }
+
+    #[test]
+    fn permuted_triangular_bases_factor_without_fill() {
+        // B = P T Q with T upper triangular: the singleton passes must find the order, so
+        // L and U together hold exactly the entries of B.
+        let mut rng = Rng(3);
+        for trial in 0..30 {
+            let m = 2 + trial * 7;
+            let mut prow: Vec<usize> = (0..m).collect();
+            let mut pcol: Vec<usize> = (0..m).collect();
+            for i in (1..m).rev() {
+                prow.swap(i, rng.below(i + 1));
+                pcol.swap(i, rng.below(i + 1));
+            }
+            let mut cols: Cols = vec![Vec::new(); m];
+            let mut entries = 0;
+            for j in 0..m {
+                for i in 0..j {
+                    if rng.unif() < 0.2 {
+                        cols[pcol[j]].push((prow[i], 2.0 * rng.unif() - 1.0));
+                        entries += 1;
+                    }
+                }
+                cols[pcol[j]].push((prow[j], 0.5 + rng.unif()));
+                entries += 1;
+            }
+            let mut lu = BasisLu::default();
+            lu.factor(&cols).unwrap();
+            let (l, u, eta) = lu.nnz();
+            assert_eq!((l + u, eta), (entries, 0), "trial {trial}");
+            check_solves(&mut lu, &cols, &mut rng);
+        }
+    }
+
+    #[test]
+    fn duplicate_rows_in_a_column_are_summed() {
+        // Column 0 is (1 + 2) e_0 + e_1, given with row 0 twice.
+        let cols = vec![vec![(0, 1.0), (1, 1.0), (0, 2.0)], vec![(1, 2.0)]];
+        let mut lu = BasisLu::default();
+        lu.factor(&cols).unwrap();
+        let mut z = vec![3.0, 3.0];
+        lu.ftran(&mut z);
+        // 3 z0 = 3, z0 + 2 z1 = 3.
+        assert!(close(&z, &[1.0, 1.0], 1e-14), "{z:?}");
     }
 
     #[test]
@@ -302,6 +1046,7 @@ mod tests {
         }
         lu.ftran(&mut alpha);
         lu.update(1, &alpha);
+        assert_eq!(lu.updates(), 1);
         cols[1] = newcol;
         let b = dense(&cols);
         let rhs = [0.3, 1.0, -1.0, 2.0];
@@ -318,8 +1063,63 @@ mod tests {
     }
 
     #[test]
+    fn update_sequences_match_the_oracle_and_a_refactorisation() {
+        let mut rng = Rng(42);
+        for trial in 0..20 {
+            let m = 5 + trial * 3;
+            let mut cols = random_basis(&mut rng, m, 4);
+            let mut lu = BasisLu::default();
+            lu.factor(&cols).unwrap();
+            let mut done = 0;
+            while done < 40 {
+                let r = rng.below(m);
+                let k = 1 + rng.below(4);
+                let newcol: Vec<(usize, f64)> = (0..k)
+                    .map(|_| (rng.below(m), 2.0 * rng.unif() - 1.0))
+                    .collect();
+                let mut alpha = vec![0.0; m];
+                for &(i, v) in &newcol {
+                    alpha[i] += v;
+                }
+                lu.ftran(&mut alpha);
+                // The simplex only pivots on entries of a safe size.
+                if alpha[r].abs() < 0.1 {
+                    continue;
+                }
+                lu.update(r, &alpha);
+                cols[r] = newcol;
+                done += 1;
+                assert_eq!(lu.updates(), done);
+                check_solves(&mut lu, &cols, &mut rng);
+            }
+            let mut fresh = BasisLu::default();
+            fresh.factor(&cols).unwrap();
+            assert_eq!(fresh.updates(), 0);
+            for _ in 0..3 {
+                let rhs = random_vec(&mut rng, m, 0.5);
+                let (mut a, mut b) = (rhs.clone(), rhs.clone());
+                lu.ftran(&mut a);
+                fresh.ftran(&mut b);
+                assert!(close(&a, &b, 1e-8), "trial {trial}");
+                let (mut a, mut b) = (rhs.clone(), rhs);
+                lu.btran(&mut a);
+                fresh.btran(&mut b);
+                assert!(close(&a, &b, 1e-8), "trial {trial}");
+            }
+        }
+    }
+
+    /// Replace the reported positions by unit columns at the reported rows, as the
+    /// simplex's repair does (its logicals are −e_row).
+    fn repair(cols: &mut Cols, s: &Singular) {
+        for (&p, &r) in s.positions.iter().zip(&s.rows) {
+            cols[p] = vec![(r, -1.0)];
+        }
+    }
+
+    #[test]
     fn singular_basis_reports_positions_and_rows() {
-        let cols = vec![
+        let mut cols = vec![
             vec![(0, 1.0), (1, 1.0)],
             vec![(0, 2.0), (1, 2.0)],
             vec![(2, 1.0)],
@@ -327,6 +1127,58 @@ mod tests {
         let mut lu = BasisLu::default();
         let e = lu.factor(&cols).unwrap_err();
         assert_eq!(e.positions.len(), 1);
+        assert!(e.positions[0] < 2, "{e:?}");
         assert_eq!(e.rows.len(), 1);
+        assert!(e.rows[0] < 2, "{e:?}");
+        repair(&mut cols, &e);
+        lu.factor(&cols).unwrap();
+        // A zero column and an empty row: that position and that row.
+        let cols = vec![vec![(0, 1.0)], vec![], vec![(2, 3.0), (0, 1.0)]];
+        let e = lu.factor(&cols).unwrap_err();
+        assert_eq!(e.positions, vec![1]);
+        assert_eq!(e.rows, vec![1]);
+        // Numerically zero: 1e-13 is a zero next to the original entries of size 1.
+        let cols = vec![vec![(0, 1.0), (1, 1.0)], vec![(0, 1.0), (1, 1.0 + 1e-13)]];
+        let e = lu.factor(&cols).unwrap_err();
+        assert_eq!(e.positions.len(), 1);
+        assert_eq!(e.rows.len(), 1);
+    }
+
+    #[test]
+    fn random_rank_deficient_bases_are_repaired() {
+        let mut rng = Rng(7);
+        let mut lu = BasisLu::default();
+        for trial in 0..60 {
+            let m = 4 + trial % 30;
+            let mut cols = random_basis(&mut rng, m, 4);
+            // Make `k` columns combinations of two others.
+            let k = 1 + trial % 3;
+            for _ in 0..k {
+                let (t, a, b) = (rng.below(m), rng.below(m), rng.below(m));
+                if t == a || t == b {
+                    continue;
+                }
+                let (fa, fb) = (2.0 * rng.unif() - 1.0, 2.0 * rng.unif() - 1.0);
+                let mut v: Vec<(usize, f64)> = cols[a].iter().map(|&(i, x)| (i, fa * x)).collect();
+                v.extend(cols[b].iter().map(|&(i, x)| (i, fb * x)));
+                cols[t] = v;
+            }
+            let r = rank(&dense(&cols));
+            match lu.factor(&cols) {
+                Ok(()) => {
+                    assert_eq!(r, m, "trial {trial}: factorised a singular basis");
+                    check_solves(&mut lu, &cols, &mut rng);
+                }
+                Err(e) => {
+                    assert_eq!(e.positions.len(), e.rows.len(), "trial {trial}");
+                    assert_eq!(e.positions.len(), m - r, "trial {trial}: {e:?}");
+                    repair(&mut cols, &e);
+                    assert_eq!(rank(&dense(&cols)), m, "trial {trial}");
+                    lu.factor(&cols)
+                        .unwrap_or_else(|e| panic!("trial {trial}: {e:?}"));
+                    check_solves(&mut lu, &cols, &mut rng);
+                }
+            }
+        }
     }
 }
