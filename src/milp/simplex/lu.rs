@@ -9,13 +9,19 @@
 //! [`SEARCH`] columns and rows (columns and rows kept in count buckets). Singletons cost
 //! nothing and come first, so the unit columns of logicals and the triangular part of a
 //! simplex basis are taken without any fill; row singletons are taken whatever their
-//! size relative to their column (they cause no fill and no growth).
+//! size relative to their column (they cause no fill and no growth). Once the kernel
+//! left has no singleton and is at least [`DENSE`] full, it is finished as a dense matrix
+//! (partial pivoting), as a random sparse kernel fills in anyway.
 //!
 //! The factors are `L` (unit lower triangular, by pivot step) and `U` (upper triangular,
 //! by pivot step, diagonal apart), each kept by columns and by rows so that every
 //! triangular solve is column-oriented and skips zero entries of the right-hand side
 //! (sparse right-hand sides then cost little beyond the `O(m)` sweep). Everything is
 //! indexed by original rows, so no permutation is applied inside the solves.
+//! [`BasisLu::ftran_sparse`] and [`BasisLu::btran_sparse`] take and return the nonzero
+//! list and, for a short list, visit only the steps reached from it (the symbolic
+//! depth-first reach of Gilbert & Peierls 1988), so they cost `O(nonzeros touched)`
+//! instead of `O(m)`: hypersparse solves for a simplex loop that keeps index lists.
 //!
 //! A basis change at position `r` with entering column `a` (whose FTRAN is `α = B^{-1} a`)
 //! is recorded as an eta matrix `E = I + (α − e_r) e_rᵀ`, `B' = B E`, so `B'^{-1} = E^{-1}
@@ -42,6 +48,9 @@ const DENSE: f64 = 0.15;
 const DENSE_MIN: usize = 16;
 /// See [`DENSE`] (2²⁵ cells, 256 MiB).
 const DENSE_MAX_AREA: usize = 1 << 25;
+/// The sparse solves fall back to the dense ones when more than `1 / HYPER` of the
+/// entries of the right-hand side are nonzero.
+const HYPER: usize = 10;
 /// "None" marker.
 const NONE: usize = usize::MAX;
 
@@ -224,6 +233,16 @@ pub(super) struct BasisLu {
     diag: Vec<f64>,
     /// Step of each row (NONE: unpivoted).
     step_of_row: Vec<usize>,
+    /// Step of each basis position.
+    step_of_col: Vec<usize>,
+    /// Depth-first search state of the sparse solves: visit stamps per step, the stamp,
+    /// the stack (step, next entry) and the reached steps in topological order.
+    dfs_seen: Vec<u32>,
+    dfs_stamp: u32,
+    dfs_stack: Vec<(usize, usize)>,
+    dfs_order: Vec<usize>,
+    /// Row or position marks of the sparse solves' nonzero lists.
+    nz_mark: Vec<bool>,
     /// L by columns: line k = column of step k, entries (row, multiplier).
     lcol: Lines,
     /// L by rows: line k = row `prow[k]`, entries (pivot row of the earlier step, l).
@@ -436,12 +455,13 @@ impl BasisLu {
         }
         // U's entries point to positions: make them point to the pivot rows of those
         // positions' steps, and build the other orientations.
-        let mut step_of_col = vec![NONE; m];
+        self.step_of_col.clear();
+        self.step_of_col.resize(m, NONE);
         for (k, &c) in self.pcol.iter().enumerate() {
-            step_of_col[c] = k;
+            self.step_of_col[c] = k;
         }
         for j in self.urow.idx.iter_mut() {
-            *j = self.prow[step_of_col[*j]];
+            *j = self.prow[self.step_of_col[*j]];
         }
         // lrow: line = step of the entry's row, entries = prow of the column's step.
         self.lcol
@@ -657,6 +677,230 @@ impl BasisLu {
         self.work = w;
     }
 
+    /// The steps reachable from the steps of rows `start` in the graph of `lines` (an edge
+    /// from step k to the step of every row in line k), in topological order, into
+    /// `self.dfs_order` (Gilbert & Peierls 1988: the nonzero pattern of a triangular
+    /// solve with a sparse right-hand side).
+    fn reach(&mut self, lines: Which, start: &[usize]) {
+        let m = self.prow.len();
+        if self.dfs_seen.len() != self.m {
+            self.dfs_seen.clear();
+            self.dfs_seen.resize(self.m, 0);
+            self.dfs_stamp = 0;
+        }
+        self.dfs_stamp = self.dfs_stamp.wrapping_add(1);
+        if self.dfs_stamp == 0 {
+            self.dfs_seen.iter_mut().for_each(|s| *s = 0);
+            self.dfs_stamp = 1;
+        }
+        let stamp = self.dfs_stamp;
+        let g = match lines {
+            Which::Lcol => &self.lcol,
+            Which::Ucol => &self.ucol,
+            Which::Urow => &self.urow,
+            Which::Lrow => &self.lrow,
+        };
+        self.dfs_order.clear();
+        for &r in start {
+            let k0 = self.step_of_row[r];
+            if k0 >= m || self.dfs_seen[k0] == stamp {
+                continue;
+            }
+            self.dfs_seen[k0] = stamp;
+            self.dfs_stack.push((k0, g.start[k0]));
+            while let Some(&mut (k, ref mut p)) = self.dfs_stack.last_mut() {
+                let end = g.start[k + 1];
+                let mut pushed = false;
+                while *p < end {
+                    let i = g.idx[*p];
+                    *p += 1;
+                    let t = self.step_of_row[i];
+                    if t < m && self.dfs_seen[t] != stamp {
+                        self.dfs_seen[t] = stamp;
+                        self.dfs_stack.push((t, g.start[t]));
+                        pushed = true;
+                        break;
+                    }
+                }
+                if !pushed {
+                    self.dfs_order.push(k);
+                    self.dfs_stack.pop();
+                }
+            }
+        }
+        // Postorder reversed is a topological order.
+        self.dfs_order.reverse();
+    }
+
+    /// [`BasisLu::ftran`] for a sparse right-hand side: `nz` lists (each once) the rows
+    /// where `b` may be nonzero on entry and, on exit, the basis positions where the result may be
+    /// nonzero (every nonzero is listed, each once; some listed entries may be zero).
+    /// Costs about the work of the nonzeros reached instead of `O(m)` when `nz` is short
+    /// (Gilbert & Peierls' depth-first reach); falls back to the dense solve otherwise.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(super) fn ftran_sparse(&mut self, b: &mut [f64], nz: &mut Vec<usize>) {
+        let m = self.m;
+        if nz.len() * HYPER > m || self.prow.len() < m {
+            self.ftran(b);
+            nz.clear();
+            nz.extend((0..m).filter(|&i| b[i] != 0.0));
+            return;
+        }
+        // L: in topological order of the reach of the nonzero rows.
+        self.reach(Which::Lcol, nz);
+        let order = std::mem::take(&mut self.dfs_order);
+        for &k in &order {
+            let x = b[self.prow[k]];
+            if x != 0.0 {
+                let (idx, val) = self.lcol.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    b[i] -= l * x;
+                }
+            }
+        }
+        // U: from the rows reached by L.
+        nz.clear();
+        nz.extend(order.iter().map(|&k| self.prow[k]));
+        self.dfs_order = order;
+        self.reach(Which::Ucol, nz);
+        let order = std::mem::take(&mut self.dfs_order);
+        for &k in &order {
+            let r = self.prow[k];
+            let x = b[r];
+            if x != 0.0 {
+                let v = x / self.diag[k];
+                b[r] = v;
+                let (idx, val) = self.ucol.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    b[i] -= u * v;
+                }
+            }
+        }
+        // Rows to positions.
+        let mut moved = std::mem::take(&mut self.work);
+        moved.clear();
+        for &k in &order {
+            let r = self.prow[k];
+            moved.push(b[r]);
+            b[r] = 0.0;
+        }
+        nz.clear();
+        self.nz_mark.clear();
+        self.nz_mark.resize(m, false);
+        for (&k, &v) in order.iter().zip(&moved) {
+            let c = self.pcol[k];
+            b[c] = v;
+            nz.push(c);
+            self.nz_mark[c] = true;
+        }
+        moved.clear();
+        moved.resize(m, 0.0);
+        self.work = moved;
+        self.dfs_order = order;
+        // Etas.
+        for (e, &r) in self.etas.pos.iter().enumerate() {
+            if b[r] == 0.0 {
+                continue;
+            }
+            let zr = b[r] / self.etas.piv[e];
+            b[r] = zr;
+            let (idx, val) = self.etas.lines.line(e);
+            for (&i, &a) in idx.iter().zip(val) {
+                b[i] -= a * zr;
+                if !self.nz_mark[i] {
+                    self.nz_mark[i] = true;
+                    nz.push(i);
+                }
+            }
+        }
+        for &i in nz.iter() {
+            self.nz_mark[i] = false;
+        }
+    }
+
+    /// [`BasisLu::btran`] for a sparse right-hand side: `nz` lists (each once) the basis
+    /// positions where `c` may be nonzero on entry and, on exit, the rows where the result may be
+    /// nonzero (as in [`BasisLu::ftran_sparse`]).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(super) fn btran_sparse(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
+        let m = self.m;
+        if nz.len() * HYPER > m || self.prow.len() < m {
+            self.btran(c);
+            nz.clear();
+            nz.extend((0..m).filter(|&i| c[i] != 0.0));
+            return;
+        }
+        self.nz_mark.clear();
+        self.nz_mark.resize(m, false);
+        for &p in nz.iter() {
+            self.nz_mark[p] = true;
+        }
+        // Etas, last first: position r takes a dot product with the eta's entries.
+        for e in (0..self.etas.pos.len()).rev() {
+            let r = self.etas.pos[e];
+            let (idx, val) = self.etas.lines.line(e);
+            let mut s = c[r];
+            for (&i, &a) in idx.iter().zip(val) {
+                s -= a * c[i];
+            }
+            if s != 0.0 && !self.nz_mark[r] {
+                self.nz_mark[r] = true;
+                nz.push(r);
+            }
+            c[r] = s / self.etas.piv[e];
+        }
+        for &p in nz.iter() {
+            self.nz_mark[p] = false;
+        }
+        // Positions to rows.
+        let mut moved = std::mem::take(&mut self.work);
+        moved.clear();
+        for &p in nz.iter() {
+            moved.push(c[p]);
+            c[p] = 0.0;
+        }
+        for (q, &p) in nz.iter_mut().zip(&moved) {
+            let r = self.prow[self.step_of_col[*q]];
+            c[r] = p;
+            *q = r;
+        }
+        moved.clear();
+        moved.resize(m, 0.0);
+        self.work = moved;
+        // Uᵀ forward, then Lᵀ backward, each over its reach.
+        self.reach(Which::Urow, nz);
+        let order = std::mem::take(&mut self.dfs_order);
+        for &k in &order {
+            let r = self.prow[k];
+            let x = c[r];
+            if x != 0.0 {
+                let v = x / self.diag[k];
+                c[r] = v;
+                let (idx, val) = self.urow.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    c[i] -= u * v;
+                }
+            }
+        }
+        nz.clear();
+        nz.extend(order.iter().map(|&k| self.prow[k]));
+        self.dfs_order = order;
+        self.reach(Which::Lrow, nz);
+        let order = std::mem::take(&mut self.dfs_order);
+        for &k in &order {
+            let y = c[self.prow[k]];
+            if y != 0.0 {
+                let (idx, val) = self.lrow.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    c[i] -= l * y;
+                }
+            }
+        }
+        nz.clear();
+        nz.extend(order.iter().map(|&k| self.prow[k]));
+        self.dfs_order = order;
+    }
+
     /// Record the replacement of basis position `r` by a column with FTRAN `alpha`.
     pub(super) fn update(&mut self, r: usize, alpha: &[f64]) {
         for (i, &a) in alpha.iter().enumerate() {
@@ -675,6 +919,15 @@ fn remove_from(v: &mut Vec<usize>, x: usize) {
     if let Some(p) = v.iter().position(|&y| y == x) {
         v.swap_remove(p);
     }
+}
+
+/// Which factor orientation a reach walks.
+#[derive(Clone, Copy)]
+enum Which {
+    Lcol,
+    Ucol,
+    Urow,
+    Lrow,
 }
 
 /// What the Markowitz search found.
@@ -1018,6 +1271,72 @@ mod tests {
             lu.factor(&cols).unwrap();
             let (l, u, eta) = lu.nnz();
             assert_eq!((l + u, eta), (entries, 0), "trial {trial}");
+            check_solves(&mut lu, &cols, &mut rng);
+        }
+    }
+
+    /// The sparse solves give the dense solves' values and list every nonzero once.
+    fn check_sparse(lu: &mut BasisLu, m: usize, rng: &mut Rng) {
+        for k in [1, 2, m / 20 + 1, m / 2] {
+            let mut rhs = vec![0.0; m];
+            let mut nz = Vec::new();
+            for _ in 0..k {
+                let i = rng.below(m);
+                if rhs[i] == 0.0 {
+                    rhs[i] = 2.0 * rng.unif() - 1.0;
+                    nz.push(i);
+                }
+            }
+            for transposed in [false, true] {
+                let (mut a, mut b, mut list) = (rhs.clone(), rhs.clone(), nz.clone());
+                if transposed {
+                    lu.btran(&mut a);
+                    lu.btran_sparse(&mut b, &mut list);
+                } else {
+                    lu.ftran(&mut a);
+                    lu.ftran_sparse(&mut b, &mut list);
+                }
+                assert!(close(&a, &b, 1e-12), "m={m} k={k} transposed={transposed}");
+                let mut seen = vec![false; m];
+                for &i in &list {
+                    assert!(!seen[i], "listed twice: {i}");
+                    seen[i] = true;
+                }
+                assert!(
+                    (0..m).all(|i| b[i] == 0.0 || seen[i]),
+                    "unlisted nonzero m={m} k={k} transposed={transposed}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn sparse_solves_match_the_dense_solves() {
+        let mut rng = Rng(11);
+        for trial in 0..24 {
+            let m = 10 + trial * 8;
+            let mut cols = random_basis(&mut rng, m, 2);
+            let mut lu = BasisLu::default();
+            lu.factor(&cols).unwrap();
+            check_sparse(&mut lu, m, &mut rng);
+            // And through eta updates.
+            let mut done = 0;
+            while done < 10 {
+                let r = rng.below(m);
+                let newcol = vec![(rng.below(m), 1.0), (rng.below(m), -0.5)];
+                let mut alpha = vec![0.0; m];
+                for &(i, v) in &newcol {
+                    alpha[i] += v;
+                }
+                lu.ftran(&mut alpha);
+                if alpha[r].abs() < 0.1 {
+                    continue;
+                }
+                lu.update(r, &alpha);
+                cols[r] = newcol;
+                done += 1;
+            }
+            check_sparse(&mut lu, m, &mut rng);
             check_solves(&mut lu, &cols, &mut rng);
         }
     }
