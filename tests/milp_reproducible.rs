@@ -53,5 +53,7 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    assert_eq!(h, 11708896725394559993);
+    // Re-pinned for the Markowitz basis LU (issue 10): its factors round differently, which
+    // changes low bits of the solutions and, through near-ties, some node counts.
+    assert_eq!(h, 15403865750299934974);
 }
