@@ -261,10 +261,13 @@ pub fn from_js<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, Fa
     };
     let mut de = serde_json::Deserializer::from_str(&text);
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
+        let path = crate::stl::print::clip(&e.path().to_string(), 200);
         let mut err = json_error(&text, e.inner(), what);
         if path != "." {
-            err.message = format!("{what}.{path}: {}", e.inner());
+            err.message = format!(
+                "{what}.{path}: {}",
+                crate::stl::print::clip(&e.inner().to_string(), 300)
+            );
             err = err.with_field(path);
         }
         err
@@ -283,8 +286,9 @@ pub fn from_js<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, Fa
 pub fn from_js_value<T: DeserializeOwned>(value: &JsValue, what: &str) -> Result<T, FacadeError> {
     let de = serde_wasm_bindgen::Deserializer::from(value.clone());
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        FacadeError::new("json", format!("{what}.{path}: {}", e.inner())).with_field(path)
+        let path = crate::stl::print::clip(&e.path().to_string(), 200);
+        let inner = crate::stl::print::clip(&e.inner().to_string(), 300);
+        FacadeError::new("json", format!("{what}.{path}: {inner}")).with_field(path)
     })
 }
 
@@ -304,7 +308,8 @@ pub fn from_js_or_default<T: DeserializeOwned + Default>(
 }
 
 fn json_error(text: &str, e: &serde_json::Error, what: &str) -> FacadeError {
-    let mut err = FacadeError::new("json", format!("{what}: {e}"));
+    let e_text = crate::stl::print::clip(&e.to_string(), 300);
+    let mut err = FacadeError::new("json", format!("{what}: {e_text}"));
     if e.line() > 0 {
         // serde_json reports a 1-based line and column (column in bytes of that line).
         let line_start: usize = text
