@@ -8,7 +8,7 @@
 //!   (1%–99% quantiles) of the trajectory points, plus a 10% margin ([`workspace`]);
 //!   runs that leave it are clipped at the frame and counted in a note under the panel;
 //! - satisfying runs in blue, runs violating φ in a warm red drawn on top, a triangle at
-//!   each control step that used a fallback, a start circle per agent and an end dot per
+//!   the end of each run that used a fallback, a start circle per agent and an end dot per
 //!   run and agent; agent 1 solid, agent 2 dashed, agent 3 dotted;
 //! - a legend under the plot naming the agents, the markers and each region by the `let`
 //!   definitions it comes from.
@@ -309,22 +309,18 @@ fn draw_run<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
-    // a triangle at each agent's position at a control step that used a fallback
-    for rec in run.steps.iter().filter(|r| r.fallback.is_some()) {
-        let Some(s) = run.states.get(rec.t) else {
-            continue;
-        };
+    // a run with fallbacks: a triangle at each agent's end (from the run's count, which
+    // merged shards keep; their step records are not kept)
+    if run.fallbacks > 0 {
         for pos in &p.positions {
-            if let (Some(&x), Some(&y)) = (s.get(pos[0]), s.get(pos[1])) {
-                if inside(w, (x, y)) {
-                    chart
-                        .draw_series(std::iter::once(TriangleMarker::new(
-                            (x, y),
-                            5,
-                            FALLBACK.filled(),
-                        )))
-                        .map_err(err)?;
-                }
+            if let Some(&end) = path(run, *pos).last().filter(|e| inside(w, **e)) {
+                chart
+                    .draw_series(std::iter::once(TriangleMarker::new(
+                        end,
+                        6,
+                        FALLBACK.filled(),
+                    )))
+                    .map_err(err)?;
             }
         }
     }
@@ -369,7 +365,7 @@ fn legend_entries(
     out.push((Sample::Ring, "start".into()));
     out.push((Sample::Dot(RGBColor(60, 60, 60)), "end".into()));
     if runs.iter().any(|r| r.fallbacks > 0) {
-        out.push((Sample::Triangle, "fallback step".into()));
+        out.push((Sample::Triangle, "run with fallbacks".into()));
     }
     for b in regions(p) {
         out.push((Sample::Region(b.kind), b.name.clone()));
