@@ -33,3 +33,27 @@ impl Clock {
         self.seconds() * 1000.0
     }
 }
+
+/// A wall-clock limit: `seconds` after the start of `clock`.
+#[derive(Clone, Copy, Debug)]
+pub struct Deadline {
+    clock: Clock,
+    seconds: f64,
+}
+
+impl Deadline {
+    /// `seconds` after `clock` started (infinite: never).
+    pub fn new(clock: Clock, seconds: f64) -> Self {
+        Deadline { clock, seconds }
+    }
+
+    /// Whether the limit has passed.
+    pub fn expired(&self) -> bool {
+        self.clock.seconds() >= self.seconds
+    }
+
+    /// Seconds left (0 once expired).
+    pub fn remaining(&self) -> f64 {
+        (self.seconds - self.clock.seconds()).max(0.0)
+    }
+}

@@ -1,8 +1,10 @@
 //! The solver-neutral sparse MILP model.
 //!
-//! minimise `c^T x + c0 (+ 1/2 x^T P x)` subject to `lower_r <= a_r^T x <= upper_r` for
-//! every row and `lower_j <= x_j <= upper_j`, with `x_j` integral for binary and integer
-//! variables. Infinite bounds are `f64::INFINITY` / `f64::NEG_INFINITY`.
+//! minimise (or maximise, [`ObjectiveSense`]) `c^T x + c0 (+ 1/2 x^T P x)` subject to
+//! `lower_r <= a_r^T x <= upper_r` for every row and `lower_j <= x_j <= upper_j`, with
+//! `x_j` integral for binary and integer variables. A bound or side of magnitude at least
+//! [`INFINITE_BOUND`] (1e20, as in HiGHS) is infinite; `f64::INFINITY` is the usual way
+//! to write one. Solutions report objectives and bounds in the problem's own sense.
 
 use serde::{Deserialize, Serialize};
 
@@ -81,11 +83,25 @@ pub struct Row {
     pub upper: f64,
 }
 
-/// A MILP (minimisation).
+/// Whether the objective is minimised or maximised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObjectiveSense {
+    /// Minimise (the default).
+    #[default]
+    Minimize,
+    /// Maximise (MPS `OBJSENSE MAX`).
+    Maximize,
+}
+
+/// A MILP.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MilpProblem {
     /// Problem name.
     pub name: String,
+    /// Minimise or maximise the objective.
+    #[serde(default)]
+    pub sense: ObjectiveSense,
     /// Variables.
     pub vars: Vec<Variable>,
     /// Rows.
@@ -236,8 +252,8 @@ impl MilpProblem {
             if v.lower.is_nan()
                 || v.upper.is_nan()
                 || v.lower > v.upper
-                || v.lower == f64::INFINITY
-                || v.upper == f64::NEG_INFINITY
+                || v.lower >= INFINITE_BOUND
+                || v.upper <= -INFINITE_BOUND
             {
                 return Err(MilpError::InvalidModel(format!(
                     "variable '{}' has bounds [{}, {}]",
@@ -249,8 +265,8 @@ impl MilpProblem {
             if r.lower.is_nan()
                 || r.upper.is_nan()
                 || r.lower > r.upper
-                || r.lower == f64::INFINITY
-                || r.upper == f64::NEG_INFINITY
+                || r.lower >= INFINITE_BOUND
+                || r.upper <= -INFINITE_BOUND
             {
                 return Err(MilpError::InvalidModel(format!(
                     "row '{}' has sides [{}, {}]",
@@ -287,11 +303,44 @@ impl MilpProblem {
                 "objective offset is not finite".into(),
             ));
         }
+        if self.sense == ObjectiveSense::Maximize && !self.quadratic.is_empty() {
+            return Err(MilpError::InvalidModel(
+                "a quadratic objective must be minimised (maximising a convex quadratic is not a convex problem)".into(),
+            ));
+        }
         Ok(())
     }
 }
 
 impl MilpProblem {
+    /// Whether `x` meets every bound and row within `tol` (absolute, plus the rounding
+    /// error of the row's dot product, `1e-14 · (|side| + Σ|a_j x_j|)`); integrality is
+    /// not checked. Infinite sides (`|side| >= INFINITE_BOUND`) are not constraints.
+    pub fn is_feasible_within(&self, x: &[f64], tol: f64) -> bool {
+        if x.len() != self.vars.len() || x.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        for (v, &xj) in self.vars.iter().zip(x) {
+            let slack = tol + 1e-14 * xj.abs();
+            if (!is_inf(v.lower) && xj < v.lower - slack) || (!is_inf(v.upper) && xj > v.upper + slack) {
+                return false;
+            }
+        }
+        for r in &self.rows {
+            let (mut ax, mut mag) = (0.0, 0.0);
+            for &(j, c) in &r.coeffs {
+                let t = c * x[j];
+                ax += t;
+                mag += t.abs();
+            }
+            let ok = |side: f64, excess: f64| is_inf(side) || excess <= tol + 1e-14 * (side.abs() + mag);
+            if !ok(r.lower, r.lower - ax) || !ok(r.upper, ax - r.upper) {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Largest bound or row violation at `x`, each scaled by `1 + |bound|` (integrality
     /// is not checked). `x` must have one entry per variable; a wrong length gives
     /// `f64::INFINITY`.
@@ -326,11 +375,31 @@ impl MilpProblem {
         worst
     }
 
-    /// A copy with duplicate coefficients merged (rows, objective, quadratic), zero
-    /// coefficients dropped, and integral variables' bounds rounded inwards. Assumes
-    /// [`MilpProblem::validate`] passed.
+    /// The minimisation form the solver works on: a copy with duplicate coefficients
+    /// merged (rows, objective, quadratic), zero coefficients dropped, bounds and sides
+    /// of magnitude at least [`INFINITE_BOUND`] made infinite, integral variables' bounds
+    /// rounded inwards, and a maximisation negated (`max f = −min −f`, sense
+    /// [`ObjectiveSense::Minimize`]). Assumes [`MilpProblem::validate`] passed.
     pub fn normalized(&self) -> MilpProblem {
         let mut p = self.clone();
+        if p.sense == ObjectiveSense::Maximize {
+            p.objective.iter_mut().for_each(|c| c.1 = -c.1);
+            p.objective_offset = -p.objective_offset;
+            p.sense = ObjectiveSense::Minimize;
+        }
+        let inf = |v: &mut f64| {
+            if is_inf(*v) {
+                *v = v.signum() * f64::INFINITY;
+            }
+        };
+        for v in &mut p.vars {
+            inf(&mut v.lower);
+            inf(&mut v.upper);
+        }
+        for r in &mut p.rows {
+            inf(&mut r.lower);
+            inf(&mut r.upper);
+        }
         for v in &mut p.vars {
             if v.kind != VarKind::Continuous {
                 if v.lower.is_finite() {

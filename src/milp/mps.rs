@@ -5,14 +5,15 @@
 //! `'MARKER' 'INTORG'`/`'INTEND'` blocks of integer columns), `RHS` (the objective's RHS
 //! is minus the constant term), `RANGES`, `BOUNDS` (`UP LO FX FR MI PL BV LI UI`),
 //! `QUADOBJ` (upper triangle of `P` in `1/2 x^T P x`; `QMATRIX` with both triangles is
-//! also read), `ENDATA`. Values of magnitude >= 1e30 mean infinity. A maximisation is
-//! negated on reading, since [`MilpProblem`] minimises. Integer columns default to
+//! also read), `ENDATA`. Values of magnitude >= 1e20 mean infinity (one rule with the
+//! solver, [`super::model::INFINITE_BOUND`]; HiGHS's rule too). `OBJSENSE MAX` is kept as
+//! [`ObjectiveSense::Maximize`], with the objective as written. Integer columns default to
 //! `[0, inf)`; an `UP` bound below zero on a column with lower bound 0 makes the lower
 //! bound `-inf` (the CPLEX convention).
 //!
 //! Errors carry the 1-based line number ([`MilpError::Mps`]).
 
-use super::model::{MilpError, MilpProblem, VarKind};
+use super::model::{is_inf, MilpError, MilpProblem, ObjectiveSense, VarKind};
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 
@@ -45,6 +46,8 @@ struct Reader {
     col_index: HashMap<String, usize>,
     objective_name: Option<String>,
     in_int: bool,
+    /// Line of the open `INTORG` marker.
+    int_line: usize,
     maximise: bool,
     ranges: Vec<Option<f64>>,
     rhs: Vec<Option<f64>>,
@@ -64,13 +67,7 @@ fn number(line: usize, s: &str) -> Result<f64, MilpError> {
     if v.is_nan() {
         return Err(err(line, "NaN value"));
     }
-    Ok(if v >= 1e30 {
-        f64::INFINITY
-    } else if v <= -1e30 {
-        f64::NEG_INFINITY
-    } else {
-        v
-    })
+    Ok(if is_inf(v) { v.signum() * f64::INFINITY } else { v })
 }
 
 /// Parse free MPS text.
@@ -94,6 +91,7 @@ pub fn read_mps(text: &str) -> Result<MilpProblem, MilpError> {
         col_index: HashMap::new(),
         objective_name: None,
         in_int: false,
+        int_line: 0,
         maximise: false,
         ranges: Vec::new(),
         rhs: Vec::new(),
@@ -213,7 +211,10 @@ impl Reader {
     fn column_line(&mut self, line: usize, t: &[&str]) -> Result<(), MilpError> {
         if t.len() >= 3 && t[1].trim_matches('\'').eq_ignore_ascii_case("MARKER") {
             match t[2].trim_matches('\'').to_ascii_uppercase().as_str() {
-                "INTORG" => self.in_int = true,
+                "INTORG" => {
+                    self.in_int = true;
+                    self.int_line = line;
+                }
                 "INTEND" => self.in_int = false,
                 other => return Err(err(line, format!("unknown marker '{other}'"))),
             }
@@ -340,6 +341,12 @@ impl Reader {
     }
 
     fn finish(mut self) -> Result<MilpProblem, MilpError> {
+        if self.in_int {
+            return Err(err(
+                self.int_line,
+                "'MARKER' 'INTORG' is never closed by 'MARKER' 'INTEND'",
+            ));
+        }
         for (r, row) in self.p.rows.iter_mut().enumerate() {
             let rhs = self.rhs[r].unwrap_or(0.0);
             let (lo, hi) = match self.row_types[r] {
@@ -360,13 +367,7 @@ impl Reader {
             row.upper = hi;
         }
         if self.maximise {
-            for c in &mut self.p.objective {
-                c.1 = -c.1;
-            }
-            for q in &mut self.p.quadratic {
-                q.2 = -q.2;
-            }
-            self.p.objective_offset = -self.p.objective_offset;
+            self.p.sense = ObjectiveSense::Maximize;
         }
         self.p.validate()?;
         Ok(self.p)
@@ -388,16 +389,17 @@ fn mps_names<'a>(names: impl Iterator<Item = &'a str>, prefix: &str) -> Vec<Stri
 }
 
 fn num(v: f64) -> String {
-    if v == f64::INFINITY {
+    if is_inf(v) && v > 0.0 {
         "1e30".into()
-    } else if v == f64::NEG_INFINITY {
+    } else if is_inf(v) {
         "-1e30".into()
     } else {
         format!("{v:?}")
     }
 }
 
-/// Write `p` as free MPS (a minimisation; the quadratic part as `QUADOBJ`).
+/// Write `p` as free MPS (`OBJSENSE MAX` for a maximisation; the quadratic part as
+/// `QUADOBJ`).
 ///
 /// Names with whitespace, duplicates or the name `obj` are replaced by `C0, C1, ...` /
 /// `R0, R1, ...` for the whole problem.
@@ -411,9 +413,12 @@ pub fn write_mps(p: &MilpProblem) -> String {
         &p.name
     };
     let _ = writeln!(s, "NAME {}", name.replace(char::is_whitespace, "_"));
+    if p.sense == ObjectiveSense::Maximize {
+        s.push_str("OBJSENSE\n    MAX\n");
+    }
     s.push_str("ROWS\n N obj\n");
     for (r, row) in p.rows.iter().enumerate() {
-        let ty = match (row.lower.is_finite(), row.upper.is_finite()) {
+        let ty = match (!is_inf(row.lower), !is_inf(row.upper)) {
             _ if row.lower == row.upper => "E",
             (_, true) => "L",
             (true, false) => "G",
@@ -468,9 +473,9 @@ fn write_rhs_ranges(s: &mut String, p: &MilpProblem, rows: &[String]) {
     }
     let mut ranges = Vec::new();
     for (r, row) in p.rows.iter().enumerate() {
-        let rhs = if row.upper.is_finite() {
+        let rhs = if !is_inf(row.upper) {
             row.upper
-        } else if row.lower.is_finite() {
+        } else if !is_inf(row.lower) {
             row.lower
         } else {
             continue;
@@ -478,7 +483,7 @@ fn write_rhs_ranges(s: &mut String, p: &MilpProblem, rows: &[String]) {
         if rhs != 0.0 {
             let _ = writeln!(s, " rhs {} {}", rows[r], num(rhs));
         }
-        if row.lower.is_finite() && row.upper.is_finite() && row.lower != row.upper {
+        if !is_inf(row.lower) && !is_inf(row.upper) && row.lower != row.upper {
             ranges.push((r, row.upper - row.lower));
         }
     }
@@ -503,7 +508,7 @@ fn write_bounds(s: &mut String, p: &MilpProblem, cols: &[String]) {
             let _ = writeln!(s, " FX bnd {c} {}", num(v.lower));
             continue;
         }
-        match (v.lower.is_finite(), v.upper.is_finite()) {
+        match (!is_inf(v.lower), !is_inf(v.upper)) {
             (false, false) => {
                 let _ = writeln!(s, " FR bnd {c}");
             }

@@ -3,7 +3,10 @@
 //! 1. *Implied bounds.* Row activity propagation ([`super::propagate`]) run to a fixed
 //!    point at the root gives every variable the bounds the rows imply (for the STL
 //!    encodings: the reachable set of the states through the dynamics rows). They are
-//!    written into the problem, relaxed outwards by `1e-7 (1 + |b|)` against rounding.
+//!    written into the problem as computed, not padded: a padded bound would let the
+//!    relaxation's optimum leave the real rows (`min −x, x ≤ 4` would report
+//!    −4.0000005). Rounding can only make an implied bound tighter by a few ulps, far
+//!    inside the feasibility tolerance.
 //! 2. *Coefficient tightening.* In a one-sided row `a^T x + a_z z <= b` with `z` binary
 //!    and `a_z > 0`, let `U` be the maximum activity of `a^T x` over the box. If
 //!    `d = b - U > 0`, the row is slack whenever `z = 1` is not... more precisely, for
@@ -13,12 +16,18 @@
 //!    textbook `M = 100` into the smallest valid `M` for the box (the same for `a_z < 0`
 //!    with `z = 1`, and for `>=` rows by symmetry).
 //!
+//! 3. *Integral rows.* In a row whose variables are all integral and whose coefficients
+//!    are integers with greatest common divisor `g`, the activity is a multiple of `g`:
+//!    its sides round inwards to multiples of `g`, and a row left with no multiple of `g`
+//!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
+//!    branching alone cannot when the variables are unbounded.
+//!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
 
 use super::model::{MilpProblem, VarKind};
 use super::propagate::propagate_with_step;
-use super::relax::is_inf;
+use super::model::is_inf;
 
 /// Outcome of the presolve.
 pub enum Presolved {
@@ -36,15 +45,13 @@ pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
         return Presolved::Infeasible;
     }
     let mut q = p.clone();
+    if !gcd_sides(&mut q) {
+        return Presolved::Infeasible;
+    }
     for (j, v) in q.vars.iter_mut().enumerate() {
         if v.kind == VarKind::Continuous {
-            let pad = |b: f64| 1e-7 * (1.0 + b.abs());
-            if lo[j] > v.lower {
-                v.lower = (lo[j] - pad(lo[j])).max(v.lower);
-            }
-            if hi[j] < v.upper {
-                v.upper = (hi[j] + pad(hi[j])).min(v.upper);
-            }
+            v.lower = v.lower.max(lo[j]);
+            v.upper = v.upper.min(hi[j]).max(v.lower);
         } else {
             v.lower = lo[j];
             v.upper = hi[j];
@@ -70,14 +77,17 @@ pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
             }
             let az = sign * az;
             // maximum of the other terms
-            let mut u = 0.0;
+            let (mut u, mut big) = (0.0, 0.0f64);
             for (i, &(j, a)) in r.coeffs.iter().enumerate() {
                 if i != k {
                     let a = sign * a;
-                    u += if a > 0.0 { a * hi[j] } else { a * lo[j] };
+                    let t = if a > 0.0 { a * hi[j] } else { a * lo[j] };
+                    u += t;
+                    big = big.max(t.abs());
                 }
             }
-            if !u.is_finite() || is_inf(u) {
+            // A huge term would leave no digits of the others in `u`.
+            if !(big < 1e10) || is_inf(u) {
                 continue;
             }
             let margin = 1e-9 * (1.0 + b.abs());
@@ -103,4 +113,43 @@ pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
         }
     }
     Presolved::Problem(q)
+}
+
+/// Round the sides of all-integral rows inwards to multiples of the gcd of their
+/// (integer) coefficients (module docs, 3.). Returns `false` if a row has no multiple of
+/// its gcd between its sides.
+fn gcd_sides(q: &mut MilpProblem) -> bool {
+    fn gcd(mut a: u64, mut b: u64) -> u64 {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    }
+    for r in &mut q.rows {
+        if r.coeffs.is_empty() {
+            continue;
+        }
+        let mut g = 0u64;
+        let integral = r.coeffs.iter().all(|&(j, a)| {
+            let ok = q.vars[j].kind != VarKind::Continuous && a == a.round() && a.abs() < 1e9;
+            if ok {
+                g = gcd(g, a.abs() as u64);
+            }
+            ok
+        });
+        if !integral || g == 0 {
+            continue;
+        }
+        let g = g as f64;
+        if !is_inf(r.lower) {
+            r.lower = (r.lower / g - 1e-9).ceil() * g;
+        }
+        if !is_inf(r.upper) {
+            r.upper = (r.upper / g + 1e-9).floor() * g;
+        }
+        if r.lower > r.upper {
+            return false;
+        }
+    }
+    true
 }

@@ -8,15 +8,24 @@
 //! empty. Continuous bounds are tightened only in the working copy (they help chains of
 //! implications) and only by significant steps, so the number of passes stays small.
 
-use super::model::{MilpProblem, VarKind};
-use super::relax::is_inf;
+use super::model::{is_inf, MilpProblem, VarKind, FEAS_TOL};
 
-/// Feasibility slack of the infeasibility test (scaled by `1 + |side|`).
-const INFEAS_TOL: f64 = 1e-7;
+/// A row is proven violated only when its activity misses a side by more than
+/// [`FEAS_TOL`] plus the rounding of the side (`1e-12 |side|`): the same tolerance the
+/// solver accepts points with (docs/milp.md, "Tolerance policy").
+fn infeas_slack(side: f64) -> f64 {
+    FEAS_TOL + 1e-12 * side.abs()
+}
 /// Slack before rounding an implied bound of an integral variable.
 const INT_SLACK: f64 = 1e-6;
 /// A continuous bound moves only if it improves by this relative amount.
 const MIN_STEP: f64 = 1e-3;
+
+/// Contributions `|a_j b_j|` at least this large count as infinite in activity bounds:
+/// subtracting one huge term from a sum to get the residual of the others would lose
+/// all the digits of the small ones (an implied bound off by 0.1 next to a `1e15`
+/// bound). Treating them as infinite only weakens propagation, never invalidates it.
+const HUGE: f64 = 1e10;
 
 /// Activity bounds of a row: finite parts and counts of infinite contributions.
 struct Activity {
@@ -39,12 +48,12 @@ fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
         } else {
             (a * hi[j], a * lo[j])
         };
-        if is_inf(mn) || mn.is_nan() {
+        if huge(mn) {
             act.min_inf += 1;
         } else {
             act.min += mn;
         }
-        if is_inf(mx) || mx.is_nan() {
+        if huge(mx) {
             act.max_inf += 1;
         } else {
             act.max += mx;
@@ -105,10 +114,10 @@ fn propagate_row(
     let act = activity(coeffs, lo, hi);
     let has_u = !is_inf(upper);
     let has_l = !is_inf(lower);
-    if has_u && act.min_inf == 0 && act.min > upper + INFEAS_TOL * (1.0 + upper.abs()) {
+    if has_u && act.min_inf == 0 && act.min > upper + infeas_slack(upper) {
         return None;
     }
-    if has_l && act.max_inf == 0 && act.max < lower - INFEAS_TOL * (1.0 + lower.abs()) {
+    if has_l && act.max_inf == 0 && act.max < lower - infeas_slack(lower) {
         return None;
     }
     let mut changed = false;
@@ -165,9 +174,14 @@ fn propagate_row(
     Some(changed)
 }
 
+/// Whether a contribution counts as infinite ([`HUGE`], infinite or NaN).
+fn huge(v: f64) -> bool {
+    !(v.abs() < HUGE)
+}
+
 /// Activity of the other terms, if finite.
 fn residual(total: f64, n_inf: usize, own: f64) -> Option<f64> {
-    let own_inf = is_inf(own) || own.is_nan();
+    let own_inf = huge(own);
     match (n_inf, own_inf) {
         (0, _) => Some(total - own),
         (1, true) => Some(total),
@@ -194,7 +208,7 @@ fn commit(
             hi[j] = new_hi;
             changed = true;
         }
-        if lo[j] > hi[j] + INFEAS_TOL * (1.0 + hi[j].abs()) {
+        if lo[j] > hi[j] + infeas_slack(hi[j]) {
             return None;
         }
         if lo[j] > hi[j] {

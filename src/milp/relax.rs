@@ -15,12 +15,9 @@
 //! point and a bound; (almost) primal infeasible is `Infeasible`, (almost) dual infeasible
 //! is `Unbounded`, anything else is `Failed` — never a bogus optimum.
 
-use super::model::{MilpProblem, VarKind};
+use super::model::{is_inf, MilpProblem, VarKind};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-
-/// Magnitudes at or above this are treated as infinite (MPS files use 1e30).
-pub const INF_BOUND: f64 = 1e20;
 
 /// Absolute tolerance of the relaxation's presolve checks (scaled by `1 + |side|`).
 const PRESOLVE_TOL: f64 = 1e-9;
@@ -36,6 +33,8 @@ pub struct LpTuning {
     pub tol_feas: f64,
     /// Ruiz equilibration on/off.
     pub equilibrate: bool,
+    /// Wall-time limit of the solve in seconds (Clarabel's `time_limit`).
+    pub time_limit: f64,
 }
 
 impl Default for LpTuning {
@@ -45,6 +44,7 @@ impl Default for LpTuning {
             tol_gap: 1e-8,
             tol_feas: 1e-8,
             equilibrate: true,
+            time_limit: f64::INFINITY,
         }
     }
 }
@@ -57,6 +57,7 @@ impl LpTuning {
             tol_gap: self.tol_gap.max(1e-7),
             tol_feas: self.tol_feas.max(1e-7),
             equilibrate: !self.equilibrate,
+            time_limit: self.time_limit,
         }
     }
 }
@@ -80,11 +81,8 @@ pub enum LpOutcome {
     Unbounded,
     /// Clarabel failed (iteration limit, numerical error).
     Failed,
-}
-
-/// Whether `v` is effectively infinite.
-pub fn is_inf(v: f64) -> bool {
-    v.abs() >= INF_BOUND
+    /// The time limit stopped the solve: nothing is known about the relaxation.
+    Stopped,
 }
 
 /// The free columns of the node and the constant contributions of the fixed ones.
@@ -217,12 +215,15 @@ fn tighten_binaries(
     coeffs: &mut [(usize, f64)],
     mut b: f64,
 ) -> f64 {
-    let mut u = 0.0;
+    let (mut u, mut big) = (0.0, 0.0f64);
     for &(k, a) in coeffs.iter() {
         let j = cols.var[k];
-        u += if a > 0.0 { a * hi[j] } else { a * lo[j] };
+        let t = if a > 0.0 { a * hi[j] } else { a * lo[j] };
+        u += t;
+        big = big.max(t.abs());
     }
-    if !u.is_finite() || is_inf(u) {
+    // A huge term would leave no digits of the others in `u`.
+    if !(big < 1e10) || is_inf(u) {
         return b;
     }
     for c in coeffs.iter_mut() {
@@ -353,6 +354,7 @@ pub fn solve_relaxation(
             LpOutcome::Infeasible
         }
         SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => LpOutcome::Unbounded,
+        SolverStatus::MaxTime => LpOutcome::Stopped,
         _ => LpOutcome::Failed,
     }
 }
@@ -367,6 +369,7 @@ fn clarabel_settings(t: &LpTuning) -> DefaultSettings<f64> {
         equilibrate_enable: t.equilibrate,
         presolve_enable: false,
         max_threads: 1,
+        time_limit: t.time_limit,
         // Node LPs need ~1e-8 accuracy, not Clarabel's 1e-13 refinement default:
         // fewer refinement solves per IPM iteration (paper step 1: ~10% less time).
         iterative_refinement_max_iter: 3,

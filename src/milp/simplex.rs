@@ -16,10 +16,18 @@
 //!   every [`REFACTOR`] pivots, after which primal and dual values are recomputed from
 //!   scratch; the row and column forms of the pivot element are compared at every pivot;
 //! * columns without the finite bound their reduced cost needs get an artificial bound
-//!   `±ARTIFICIAL`; if one is still active at the end the result is
+//!   `±ARTIFICIAL` (the "artificial bounding" start of Koberstein 2005, §4.2). When the
+//!   solve ends with an artificial bound that still carries a reduced cost, the problem
+//!   is classified exactly by two auxiliary LPs whose columns are all boxed, so they need
+//!   no artificial bounds: the *feasibility LP* (zero objective, same bounds) decides
+//!   feasibility, and the *ray LP* `min cᵀd` over the recession cone of the feasible set
+//!   cut to `‖d‖∞ ≤ 1` (a column or row side that is finite pins that direction's sign)
+//!   decides boundedness. Feasible with an improving ray is [`SimplexOutcome::Unbounded`];
+//!   feasible without one (the optimum lies beyond the artificial box) is
 //!   [`SimplexOutcome::Failed`] and the caller solves the node with Clarabel instead;
 //! * the dual objective grows monotonically, so a node whose objective passes the
-//!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`].
+//!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`];
+//! * a [`Deadline`] is checked at every pivot ([`SimplexOutcome::TimeLimit`]).
 //!
 //! Quadratic objectives are not handled here (the branch and bound uses Clarabel for
 //! them).
@@ -27,14 +35,17 @@
 mod dual;
 mod lu;
 
-use super::model::MilpProblem;
-use super::relax::is_inf;
+use super::clock::Deadline;
+use super::model::{is_inf, MilpProblem};
 use lu::BasisLu;
 
 /// Pivots between two factorisations.
 pub const REFACTOR: usize = 64;
-/// Magnitude of an artificial bound.
+/// Magnitude of an artificial bound at the first try.
 pub const ARTIFICIAL: f64 = 1e7;
+/// Larger artificial bounds tried, in order, when the problem is feasible and bounded
+/// but its optimum lies beyond the artificial box.
+const ARTIFICIAL_LADDER: [f64; 3] = [1e11, 1e15, 1e19];
 
 /// How a column sits in a basis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,7 +81,8 @@ pub struct WarmStart {
 /// Tolerances and limits of a dual simplex solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimplexSettings {
-    /// Primal feasibility tolerance (scaled by `1 + |bound|`).
+    /// Primal feasibility tolerance (absolute, plus `1e-15 |bound|` for the rounding of
+    /// the bound).
     pub primal_tol: f64,
     /// Dual feasibility tolerance.
     pub dual_tol: f64,
@@ -108,7 +120,29 @@ pub enum SimplexOutcome {
     },
     /// The bounds and rows admit no point (dual unbounded ray found).
     Infeasible,
-    /// Could not conclude (iteration limit, numerical trouble, active artificial bound).
+    /// Feasible, and the objective decreases without bound along a ray.
+    Unbounded,
+    /// The deadline passed before the solve concluded.
+    TimeLimit,
+    /// Could not conclude (iteration limit, numerical trouble, optimum beyond the
+    /// artificial bounds).
+    Failed,
+}
+
+/// How one run of the dual simplex loop ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum RunEnd {
+    /// Optimal for the real bounds.
+    Optimal,
+    /// The objective passed the cutoff (a valid bound, with offset).
+    Cutoff(f64),
+    /// A dual ray without artificial bounds: infeasible.
+    Infeasible,
+    /// Ended on artificial bounds (binding at the optimum, or part of the dual ray).
+    Artificial,
+    /// The deadline passed.
+    TimeLimit,
+    /// Iteration limit or numerical trouble.
     Failed,
 }
 
@@ -135,6 +169,8 @@ pub struct DualSimplex {
     lu: BasisLu,
     factored: bool,
     settings: SimplexSettings,
+    deadline: Option<Deadline>,
+    artificial_bound: f64,
     /// Pivots of the last solve.
     pub iterations: usize,
 }
@@ -207,10 +243,17 @@ impl DualSimplex {
             lu: BasisLu::default(),
             factored: false,
             settings,
+            deadline: None,
+            artificial_bound: ARTIFICIAL,
             iterations: 0,
         };
         s.set_basis(&s.slack_basis());
         Some(s)
+    }
+
+    /// Stop every later solve with [`SimplexOutcome::TimeLimit`] once `deadline` passes.
+    pub fn set_deadline(&mut self, deadline: Option<Deadline>) {
+        self.deadline = deadline;
     }
 
     /// The all-logical basis.
@@ -320,15 +363,82 @@ impl DualSimplex {
             return SimplexOutcome::Infeasible;
         }
         match self.run(cutoff) {
-            SimplexOutcome::Optimal { .. } => {
-                let x: Vec<f64> = (0..self.n)
-                    .map(|j| self.x[j].clamp(self.lo[j], self.hi[j]))
-                    .collect();
-                let objective = self.objective_at(&x);
-                SimplexOutcome::Optimal { x, objective }
+            RunEnd::Optimal => {
+                self.refine_primal();
+                self.optimal_point()
             }
-            other => other,
+            RunEnd::Cutoff(bound) => SimplexOutcome::Cutoff { bound },
+            RunEnd::Infeasible => SimplexOutcome::Infeasible,
+            RunEnd::TimeLimit => SimplexOutcome::TimeLimit,
+            RunEnd::Failed => SimplexOutcome::Failed,
+            RunEnd::Artificial => self.classify(),
         }
+    }
+
+    /// The structural part of the current (optimal) point and its objective.
+    fn optimal_point(&self) -> SimplexOutcome {
+        let x: Vec<f64> = (0..self.n)
+            .map(|j| self.x[j].clamp(self.lo[j], self.hi[j]))
+            .collect();
+        let objective = self.objective_at(&x);
+        SimplexOutcome::Optimal { x, objective }
+    }
+
+    /// Decide a solve that ended on artificial bounds with the feasibility LP and the ray
+    /// LP (module docs). Neither needs artificial bounds: the feasibility LP has zero
+    /// reduced costs, and every column of the ray LP is boxed.
+    fn classify(&self) -> SimplexOutcome {
+        let mut feas = self.clone();
+        feas.cost.iter_mut().for_each(|c| *c = 0.0);
+        match feas.run(f64::INFINITY) {
+            RunEnd::Optimal => {}
+            RunEnd::Infeasible => return SimplexOutcome::Infeasible,
+            RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+            _ => return SimplexOutcome::Failed,
+        }
+        let mut ray = self.clone();
+        for j in 0..self.n + self.m {
+            let (l, h) = (self.lo[j], self.hi[j]);
+            // A free row (both sides infinite) still gets a box that cannot bind:
+            // |a_i d| <= sum |a_ij| when |d| <= 1.
+            let reach = if j < self.n {
+                1.0
+            } else {
+                let i = j - self.n;
+                1.0 + self.row_idx[self.row_start[i]..self.row_start[i + 1]]
+                    .iter()
+                    .map(|&(_, a)| a.abs())
+                    .sum::<f64>()
+            };
+            ray.lo[j] = if l.is_finite() { 0.0 } else { -reach };
+            ray.hi[j] = if h.is_finite() { 0.0 } else { reach };
+        }
+        ray.offset = 0.0;
+        match ray.run(f64::INFINITY) {
+            RunEnd::Optimal => {
+                let scale = self.cost.iter().fold(1.0f64, |a, c| a.max(c.abs()));
+                if ray.objective() < -1e-7 * scale {
+                    return SimplexOutcome::Unbounded;
+                }
+            }
+            RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+            _ => return SimplexOutcome::Failed,
+        }
+        // Feasible and bounded: the optimum is a vertex beyond the artificial box.
+        for big in ARTIFICIAL_LADDER {
+            let mut wide = self.clone();
+            wide.artificial_bound = big;
+            match wide.run(f64::INFINITY) {
+                RunEnd::Optimal => {
+                    wide.refine_primal();
+                    return wide.optimal_point();
+                }
+                RunEnd::Artificial => continue,
+                RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+                _ => return SimplexOutcome::Failed,
+            }
+        }
+        SimplexOutcome::Failed
     }
 }
 

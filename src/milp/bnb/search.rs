@@ -1,7 +1,7 @@
 //! The tree search: node queue, processing of one node, limits and the final status.
 
-use super::super::clock::Clock;
-use super::super::model::{MilpProblem, VarKind};
+use super::super::clock::{Clock, Deadline};
+use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
@@ -65,10 +65,38 @@ impl Ord for Node {
     }
 }
 
-/// Solve a validated problem with validated settings.
+/// Solve a validated problem with validated settings: the search runs on the
+/// minimisation form ([`MilpProblem::normalized`]); the final point is evaluated on the
+/// original rows and bounds, and objective and bound are reported in the problem's sense.
 pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>) -> MilpSolution {
     let clock = Clock::start();
     let p = problem.normalized();
+    let mut sol = solve_min(&p, s, start, clock);
+    if let Some(x) = sol.x.as_mut() {
+        for (xj, v) in x.iter_mut().zip(&p.vars) {
+            if v.kind != VarKind::Continuous {
+                *xj = xj.round();
+            }
+            *xj = xj.clamp(v.lower, v.upper);
+        }
+        if sol.objective.is_some() {
+            let z = p.objective_value(x);
+            sol.objective = Some(z);
+            if sol.status == SolveStatus::Optimal {
+                sol.best_bound = sol.best_bound.min(z);
+            }
+        }
+    }
+    if problem.sense == ObjectiveSense::Maximize {
+        sol.objective = sol.objective.map(|z| -z);
+        sol.best_bound = -sol.best_bound;
+    }
+    sol.time_ms = clock.millis();
+    sol
+}
+
+/// [`solve`] on the minimisation form `p`.
+fn solve_min(p: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>, clock: Clock) -> MilpSolution {
     let p = if s.presolve_passes > 0 {
         match presolve(&p, s.presolve_passes) {
             Presolved::Problem(q) => q,
@@ -87,7 +115,7 @@ pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]
             }
         }
     } else {
-        p
+        p.clone()
     };
     let mut search = Search::new(&p, s);
     search.clock = clock;
@@ -157,6 +185,8 @@ pub(super) struct Search<'a> {
     pub(super) simplex_failures: usize,
     /// Simplex pivots so far.
     pub(super) simplex_iterations: usize,
+    /// A relaxation was stopped by the time limit.
+    pub(super) timed_out: bool,
     /// Basis of the relaxation of the node being processed (for its children).
     pub(super) current_warm: Option<Arc<WarmStart>>,
     /// Propagated box of the node being processed (for its children).
@@ -192,6 +222,7 @@ impl<'a> Search<'a> {
                 tol_gap: s.lp_tol,
                 tol_feas: s.lp_tol,
                 equilibrate: true,
+                time_limit: s.time_limit,
             },
             unbounded: false,
             simplex: match s.lp_engine {
@@ -206,6 +237,7 @@ impl<'a> Search<'a> {
             },
             simplex_failures: 0,
             simplex_iterations: 0,
+            timed_out: false,
             locks: locks(p, &ints),
             current_warm: None,
             current_box: None,
@@ -232,7 +264,7 @@ impl<'a> Search<'a> {
                 *v = v.round();
             }
         }
-        if self.p.max_scaled_violation(&x) > self.s.feas_tol {
+        if !self.p.is_feasible_within(&x, self.s.feas_tol) {
             return false;
         }
         let z = self.p.objective_value(&x);
@@ -264,9 +296,15 @@ impl<'a> Search<'a> {
     /// available (a node whose bound reaches the cutoff comes back `Infeasible`, i.e.
     /// pruned), else or on its failure Clarabel, with one retry.
     pub(super) fn lp(&mut self, lo: &[f64], hi: &[f64]) -> LpOutcome {
+        let deadline = Deadline::new(self.clock, self.s.time_limit);
+        if self.timed_out || deadline.expired() {
+            self.timed_out = true;
+            return LpOutcome::Stopped;
+        }
         self.lp_count += 1;
         let cutoff = self.cutoff();
         if let Some(sx) = self.simplex.as_mut() {
+            sx.set_deadline(Some(deadline));
             let o = sx.solve(lo, hi, cutoff);
             self.simplex_iterations += sx.iterations;
             match o {
@@ -280,6 +318,11 @@ impl<'a> Search<'a> {
                 SimplexOutcome::Cutoff { .. } | SimplexOutcome::Infeasible => {
                     return LpOutcome::Infeasible
                 }
+                SimplexOutcome::Unbounded => return LpOutcome::Unbounded,
+                SimplexOutcome::TimeLimit => {
+                    self.timed_out = true;
+                    return LpOutcome::Stopped;
+                }
                 SimplexOutcome::Failed => {
                     self.simplex_failures += 1;
                     let slack = sx.slack_basis();
@@ -287,12 +330,20 @@ impl<'a> Search<'a> {
                 }
             }
         }
-        let out = solve_relaxation(self.p, lo, hi, &self.tuning);
-        if out != LpOutcome::Failed {
-            return out;
+        let mut tuning = self.tuning;
+        tuning.time_limit = deadline.remaining();
+        let mut out = solve_relaxation(self.p, lo, hi, &tuning);
+        if out == LpOutcome::Failed {
+            self.lp_count += 1;
+            let mut retry = tuning.fallback();
+            retry.time_limit = deadline.remaining();
+            out = solve_relaxation(self.p, lo, hi, &retry);
         }
-        self.lp_count += 1;
-        solve_relaxation(self.p, lo, hi, &self.tuning.fallback())
+        if out == LpOutcome::Stopped || (out == LpOutcome::Failed && deadline.expired()) {
+            self.timed_out = true;
+            return LpOutcome::Stopped;
+        }
+        out
     }
 
     /// The simplex's current basis, shared.
@@ -362,7 +413,9 @@ impl<'a> Search<'a> {
     }
 
     fn limit_hit(&self) -> bool {
-        self.nodes >= self.s.node_limit || self.clock.seconds() >= self.s.time_limit
+        self.timed_out
+            || self.nodes >= self.s.node_limit
+            || self.clock.seconds() >= self.s.time_limit
     }
 
     /// The main loop.
@@ -382,6 +435,15 @@ impl<'a> Search<'a> {
             let children = self.process(node);
             if self.unbounded {
                 return self.finish(SolveStatus::Unbounded);
+            }
+            if self.timed_out {
+                // The node whose relaxation was stopped went back to the queue; its
+                // children (if strong branching had made them) keep their bounds.
+                for (c, _) in children {
+                    self.heap.push(c);
+                }
+                stopped = true;
+                break;
             }
             next = self.enqueue(children);
             if let Some(n) = next.take() {
@@ -472,6 +534,11 @@ impl<'a> Search<'a> {
         let out = self.lp(&lo, &hi);
         self.current_warm = self.snapshot();
         let (x, bound) = match out {
+            LpOutcome::Stopped => {
+                node.warm = warm;
+                self.heap.push(node);
+                return Vec::new();
+            }
             LpOutcome::Infeasible => return Vec::new(),
             LpOutcome::Optimal { x, bound, .. } => (x, bound.max(node.bound)),
             LpOutcome::Unbounded if node.depth == 0 => {
@@ -487,7 +554,9 @@ impl<'a> Search<'a> {
     }
 
     /// Propagate the node's bounds (integer bounds stored in the node); returns the full
-    /// box for the relaxation (continuous bounds padded outwards), `None` if infeasible.
+    /// box for the relaxation, `None` if infeasible. Propagated bounds are not padded:
+    /// the relaxation's optimum must be a point of the real rows (propagation only
+    /// tightens within the feasibility tolerance, see `propagate`).
     pub(super) fn propagate_node(&mut self, node: &mut Node) -> Option<(Vec<f64>, Vec<f64>)> {
         self.last_box = None;
         if self.s.propagation_passes == 0 {
@@ -521,17 +590,6 @@ impl<'a> Search<'a> {
         for (k, &j) in self.ints.iter().enumerate() {
             node.lo[k] = lo[j];
             node.hi[k] = hi[j];
-        }
-        let pad = |b: f64| 1e-7 * (1.0 + b.abs());
-        for j in 0..lo.len() {
-            if self.p.vars[j].kind == VarKind::Continuous {
-                if lo[j] > self.root_lo[j] {
-                    lo[j] = (lo[j] - pad(lo[j])).max(self.root_lo[j]);
-                }
-                if hi[j] < self.root_hi[j] {
-                    hi[j] = (hi[j] + pad(hi[j])).min(self.root_hi[j]);
-                }
-            }
         }
         Some((lo, hi))
     }
@@ -568,6 +626,11 @@ impl<'a> Search<'a> {
             }
         }
         node.bound = bound;
+        if self.timed_out {
+            // Out of time after the relaxation: keep the node open with its bound.
+            self.heap.push(node);
+            return Vec::new();
+        }
         self.branch(node, &frac, &x)
     }
 

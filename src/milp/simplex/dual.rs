@@ -9,7 +9,7 @@
 // Dense index loops over several parallel arrays are the clearest form here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{ColStatus, DualSimplex, SimplexOutcome, ARTIFICIAL, NONE, REFACTOR};
+use super::{ColStatus, DualSimplex, RunEnd, NONE, REFACTOR};
 use crate::milp::cmp_f64;
 
 impl DualSimplex {
@@ -96,9 +96,9 @@ impl DualSimplex {
             self.status[j] = want;
             let (v, art) = match want {
                 ColStatus::Lower if lf => (l, false),
-                ColStatus::Lower => (-ARTIFICIAL, true),
+                ColStatus::Lower => (-self.artificial_bound, true),
                 ColStatus::Upper if hf => (h, false),
-                ColStatus::Upper => (ARTIFICIAL, true),
+                ColStatus::Upper => (self.artificial_bound, true),
                 _ => (0.0, false),
             };
             self.x[j] = v;
@@ -129,6 +129,28 @@ impl DualSimplex {
         }
     }
 
+    /// One step of iterative refinement of the basic values: with the residual
+    /// `res = s − A x` of the rows, solve `B δ = res` and add `δ` to the basic columns.
+    /// Long update sequences leave `x_B` off by far more than the rounding of a fresh
+    /// solve; one step brings the rows back to that level.
+    pub(super) fn refine_primal(&mut self) {
+        if self.m == 0 {
+            return;
+        }
+        let mut res = vec![0.0; self.m];
+        for i in 0..self.m {
+            let mut ax = -self.x[self.n + i];
+            for &(j, a) in &self.row_idx[self.row_start[i]..self.row_start[i + 1]] {
+                ax += a * self.x[j];
+            }
+            res[i] = -ax;
+        }
+        self.lu.ftran(&mut res);
+        for (i, &j) in self.head.iter().enumerate() {
+            self.x[j] += res[i];
+        }
+    }
+
     /// Factorise and recompute duals, nonbasic placement and primal values.
     fn reinvert(&mut self) -> bool {
         if !self.refactor() {
@@ -147,9 +169,11 @@ impl DualSimplex {
         let mut best_score = -1.0;
         for (i, &j) in self.head.iter().enumerate() {
             let (x, l, h) = (self.x[j], self.lo[j], self.hi[j]);
-            let (inf, low) = if x < l - tol * (1.0 + l.abs()) {
+            // Absolute tolerance, plus the rounding of the bound itself: a tolerance
+            // relative to a bound of 1e9 would accept values off by 100.
+            let (inf, low) = if x < l - (tol + 1e-15 * l.abs()) {
                 (l - x, true)
-            } else if x > h + tol * (1.0 + h.abs()) {
+            } else if x > h + (tol + 1e-15 * h.abs()) {
                 (x - h, false)
             } else {
                 continue;
@@ -295,9 +319,9 @@ impl DualSimplex {
     }
 
     /// The dual simplex loop from the current basis.
-    pub(super) fn run(&mut self, cutoff: f64) -> SimplexOutcome {
+    pub(super) fn run(&mut self, cutoff: f64) -> RunEnd {
         if !self.factored && !self.refactor() {
-            return SimplexOutcome::Failed;
+            return RunEnd::Failed;
         }
         self.compute_duals();
         self.place_nonbasic();
@@ -312,16 +336,21 @@ impl DualSimplex {
         let mut mark = vec![false; n + m];
         loop {
             let Some((r, low)) = self.price() else {
-                if self.artificial.iter().any(|&a| a) {
-                    return SimplexOutcome::Failed;
-                }
-                return SimplexOutcome::Optimal {
-                    x: Vec::new(),
-                    objective: self.objective(),
+                // Optimal for the artificially bounded problem; optimal for the real one
+                // too when no artificial bound carries a reduced cost.
+                let tol = self.settings.dual_tol;
+                let binding = (0..n + m).any(|j| self.artificial[j] && self.d[j].abs() > tol);
+                return if binding {
+                    RunEnd::Artificial
+                } else {
+                    RunEnd::Optimal
                 };
             };
             if self.iterations >= self.settings.max_iter {
-                return SimplexOutcome::Failed;
+                return RunEnd::Failed;
+            }
+            if self.deadline.is_some_and(|d| d.expired()) {
+                return RunEnd::TimeLimit;
             }
             self.iterations += 1;
             let p = self.head[r];
@@ -337,17 +366,18 @@ impl DualSimplex {
             };
             let res = self.long_step_ratio_test((&alpha, &nz), s, infeas, &mut flips);
             let Some((q, t)) = res else {
-                if self.artificial.iter().any(|&a| a) {
-                    return SimplexOutcome::Failed;
-                }
                 // Confirm a dual ray on a fresh factorisation before trusting it.
                 if self.lu.updates() > 0 {
                     if !self.reinvert() {
-                        return SimplexOutcome::Failed;
+                        return RunEnd::Failed;
                     }
                     continue;
                 }
-                return SimplexOutcome::Infeasible;
+                if self.artificial.iter().any(|&a| a) {
+                    // Infeasible only within the artificial bounds.
+                    return RunEnd::Artificial;
+                }
+                return RunEnd::Infeasible;
             };
             col.iter_mut().for_each(|v| *v = 0.0);
             if q < n {
@@ -361,7 +391,7 @@ impl DualSimplex {
             let (ac, ar) = (col[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
                 if self.lu.updates() == 0 || !self.reinvert() {
-                    return SimplexOutcome::Failed;
+                    return RunEnd::Failed;
                 }
                 continue;
             }
@@ -412,12 +442,12 @@ impl DualSimplex {
             self.artificial[q] = false;
             self.lu.update(r, &col);
             if self.lu.updates() >= REFACTOR && !self.reinvert() {
-                return SimplexOutcome::Failed;
+                return RunEnd::Failed;
             }
             if cutoff.is_finite() && !self.artificial.iter().any(|&a| a) {
                 let z = self.objective();
                 if z > cutoff + 1e-9 * (1.0 + cutoff.abs()) {
-                    return SimplexOutcome::Cutoff { bound: z };
+                    return RunEnd::Cutoff(z);
                 }
             }
         }
