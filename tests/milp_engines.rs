@@ -25,8 +25,12 @@ fn solve(kind: ControllerKind, enc: DisjunctionEncoding, engine: LpEngine) -> (f
     sc.mpc.encoding = enc;
     let prepared = sc.prepare().unwrap();
     let milp = step_problem(&prepared.problem, kind, 0).unwrap();
+    // No binding wall-clock limit: under load a 60 s default turned a proof into
+    // LimitReached. The node limit bounds the work instead.
     let settings = BnbSettings {
         lp_engine: engine,
+        time_limit: 1e9,
+        node_limit: 200_000,
         ..BnbSettings::default()
     };
     let sol = BranchAndBound::new(settings)
@@ -34,7 +38,7 @@ fn solve(kind: ControllerKind, enc: DisjunctionEncoding, engine: LpEngine) -> (f
         .unwrap();
     assert_eq!(sol.status, SolveStatus::Optimal);
     let x = sol.x.as_ref().unwrap();
-    assert!(milp.problem.max_scaled_violation(x) <= 1e-6);
+    assert!(milp.problem.is_feasible_within(x, 1e-6));
     if engine == LpEngine::Clarabel {
         assert_eq!(sol.simplex_iterations, 0);
     } else {

@@ -148,10 +148,8 @@ fn random_lps_and_milps_agree_with_highs() {
             std::path::PathBuf::from(d)
         }
         None => {
-            let d = std::env::temp_dir().join(format!(
-                "riskstl-crosscheck-{seed}-{}",
-                std::process::id()
-            ));
+            let d = std::env::temp_dir()
+                .join(format!("riskstl-crosscheck-{seed}-{}", std::process::id()));
             std::fs::create_dir_all(&d).unwrap();
             d
         }
@@ -187,7 +185,12 @@ fn random_lps_and_milps_agree_with_highs() {
         let name = format!("p{i:05}.mps");
         let r = &reference[&name];
         let status = r["status"].as_str().unwrap().to_string();
-        *counts.entry(format!("{status}/{}", if p.n_integer() > 0 { "MILP" } else { "LP" })).or_default() += 1;
+        *counts
+            .entry(format!(
+                "{status}/{}",
+                if p.n_integer() > 0 { "MILP" } else { "LP" }
+            ))
+            .or_default() += 1;
         let ours = solver.solve(p, None).unwrap();
         let ours_status = format!("{:?}", ours.status);
         if ours_status != status {

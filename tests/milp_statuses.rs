@@ -5,8 +5,8 @@
 
 use riskstl::milp::mps::{read_mps, write_mps};
 use riskstl::milp::{
-    BnbSettings, BranchAndBound, MilpError, MilpProblem, MilpSolution, MilpSolver,
-    ObjectiveSense, SolveStatus, VarKind, INFINITE_BOUND,
+    BnbSettings, BranchAndBound, MilpError, MilpProblem, MilpSolution, MilpSolver, ObjectiveSense,
+    SolveStatus, VarKind, INFINITE_BOUND,
 };
 
 const INF: f64 = f64::INFINITY;
@@ -53,7 +53,10 @@ fn half_bounded_variables() {
     let s = solve(&one_var(-INF, 2.5, -1.0));
     assert_eq!((s.status, s.objective), (SolveStatus::Optimal, Some(-2.5)));
     // min x, x <= 2.5: unbounded.
-    assert_eq!(solve(&one_var(-INF, 2.5, 1.0)).status, SolveStatus::Unbounded);
+    assert_eq!(
+        solve(&one_var(-INF, 2.5, 1.0)).status,
+        SolveStatus::Unbounded
+    );
 }
 
 #[test]
@@ -148,7 +151,9 @@ fn one_infinity_rule() {
         SolveStatus::Unbounded
     );
     let mps = |ub: &str| {
-        format!("NAME t\nROWS\n N obj\nCOLUMNS\n    x obj -1\nRHS\nBOUNDS\n UP BND x {ub}\nENDATA\n")
+        format!(
+            "NAME t\nROWS\n N obj\nCOLUMNS\n    x obj -1\nRHS\nBOUNDS\n UP BND x {ub}\nENDATA\n"
+        )
     };
     assert_eq!(read_mps(&mps("1e19")).unwrap().vars[0].upper, 1e19);
     assert_eq!(read_mps(&mps("1e20")).unwrap().vars[0].upper, INF);
@@ -176,7 +181,8 @@ fn empty_and_free_rows() {
 
 #[test]
 fn unclosed_intorg_marker_is_an_error() {
-    let text = "NAME t\nROWS\n N obj\nCOLUMNS\n    MARKER 'MARKER' 'INTORG'\n    x obj 1\nRHS\nENDATA\n";
+    let text =
+        "NAME t\nROWS\n N obj\nCOLUMNS\n    MARKER 'MARKER' 'INTORG'\n    x obj 1\nRHS\nENDATA\n";
     match read_mps(text) {
         Err(MilpError::Mps { line, message }) => {
             assert_eq!(line, 5);

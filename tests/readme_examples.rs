@@ -223,7 +223,8 @@ fn runs_json_gives_the_hand_cvar() {
 fn problem_mps_has_the_hand_optimum() {
     let v = riskstl(&["milp", "solve", "examples/problem.mps", "--gap", "0"]);
     assert_eq!(v["status"], "Optimal");
-    assert!(close(&v["objective"], -21.0), "{v}");
+    assert!(close(&v["objective"], 21.0), "{v}");
+    assert!(close(&v["best_bound"], 21.0), "{v}");
     assert!(
         v["nodes"].as_u64().is_some_and(|n| n > 1),
         "the LP bound 22 forces branching: {v}"

@@ -13,7 +13,10 @@ pub mod simplex;
 pub mod synthetic;
 
 pub use bnb::{BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus};
-pub use model::{is_inf, MilpError, MilpProblem, ObjectiveSense, Row, VarKind, Variable, FEAS_TOL, INFINITE_BOUND};
+pub use model::{
+    is_inf, MilpError, MilpProblem, ObjectiveSense, Row, VarKind, Variable, FEAS_TOL,
+    INFINITE_BOUND,
+};
 
 /// Total order of `f64` that treats `-0.0` and `+0.0` as equal. `f64::max`/`min` leave
 /// the sign of a zero result unspecified (x86 and wasm32 differ), so orderings that

@@ -322,7 +322,9 @@ impl MilpProblem {
         }
         for (v, &xj) in self.vars.iter().zip(x) {
             let slack = tol + 1e-14 * xj.abs();
-            if (!is_inf(v.lower) && xj < v.lower - slack) || (!is_inf(v.upper) && xj > v.upper + slack) {
+            if (!is_inf(v.lower) && xj < v.lower - slack)
+                || (!is_inf(v.upper) && xj > v.upper + slack)
+            {
                 return false;
             }
         }
@@ -333,7 +335,8 @@ impl MilpProblem {
                 ax += t;
                 mag += t.abs();
             }
-            let ok = |side: f64, excess: f64| is_inf(side) || excess <= tol + 1e-14 * (side.abs() + mag);
+            let ok =
+                |side: f64, excess: f64| is_inf(side) || excess <= tol + 1e-14 * (side.abs() + mag);
             if !ok(r.lower, r.lower - ax) || !ok(r.upper, ax - r.upper) {
                 return false;
             }

@@ -67,7 +67,11 @@ fn number(line: usize, s: &str) -> Result<f64, MilpError> {
     if v.is_nan() {
         return Err(err(line, "NaN value"));
     }
-    Ok(if is_inf(v) { v.signum() * f64::INFINITY } else { v })
+    Ok(if is_inf(v) {
+        v.signum() * f64::INFINITY
+    } else {
+        v
+    })
 }
 
 /// Parse free MPS text.

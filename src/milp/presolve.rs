@@ -25,9 +25,9 @@
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
 
+use super::model::is_inf;
 use super::model::{MilpProblem, VarKind};
 use super::propagate::propagate_with_step;
-use super::model::is_inf;
 
 /// Outcome of the presolve.
 pub enum Presolved {
@@ -87,7 +87,7 @@ pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
                 }
             }
             // A huge term would leave no digits of the others in `u`.
-            if !(big < 1e10) || is_inf(u) {
+            if big >= 1e10 || big.is_nan() || is_inf(u) {
                 continue;
             }
             let margin = 1e-9 * (1.0 + b.abs());

@@ -176,7 +176,7 @@ fn propagate_row(
 
 /// Whether a contribution counts as infinite ([`HUGE`], infinite or NaN).
 fn huge(v: f64) -> bool {
-    !(v.abs() < HUGE)
+    v.abs() >= HUGE || v.is_nan()
 }
 
 /// Activity of the other terms, if finite.

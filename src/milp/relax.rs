@@ -223,7 +223,7 @@ fn tighten_binaries(
         big = big.max(t.abs());
     }
     // A huge term would leave no digits of the others in `u`.
-    if !(big < 1e10) || is_inf(u) {
+    if big >= 1e10 || big.is_nan() || is_inf(u) {
         return b;
     }
     for c in coeffs.iter_mut() {

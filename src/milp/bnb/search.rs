@@ -96,9 +96,14 @@ pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]
 }
 
 /// [`solve`] on the minimisation form `p`.
-fn solve_min(p: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>, clock: Clock) -> MilpSolution {
+fn solve_min(
+    p: &MilpProblem,
+    s: &BnbSettings,
+    start: Option<&[f64]>,
+    clock: Clock,
+) -> MilpSolution {
     let p = if s.presolve_passes > 0 {
-        match presolve(&p, s.presolve_passes) {
+        match presolve(p, s.presolve_passes) {
             Presolved::Problem(q) => q,
             Presolved::Infeasible => {
                 return MilpSolution {
