@@ -25,9 +25,10 @@ fn solve_prints_the_hand_optimum() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["status"], "Optimal");
-    // hand optimum of the fixture (see its comment block): min = -9.5
-    assert!((v["objective"].as_f64().unwrap() + 9.5).abs() < 1e-6);
-    assert!(v["best_bound"].as_f64().unwrap() <= -9.5 + 1e-6);
+    // hand optimum of the fixture (see its comment block): max = 9.5, reported in the
+    // file's own sense (OBJSENSE MAX), with the bound an upper bound.
+    assert!((v["objective"].as_f64().unwrap() - 9.5).abs() < 1e-6);
+    assert!(v["best_bound"].as_f64().unwrap() >= 9.5 - 1e-6);
     assert!(v["nodes"].as_u64().is_some());
     assert!(v["time_ms"].as_f64().is_some());
 }
@@ -114,7 +115,7 @@ fn engines_and_settings_give_the_same_optimum() {
         );
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert!(
-            (v["objective"].as_f64().unwrap() + 9.5).abs() < 1e-6,
+            (v["objective"].as_f64().unwrap() - 9.5).abs() < 1e-6,
             "{extra:?}"
         );
         let pivots = v["simplex_iterations"].as_u64().unwrap();

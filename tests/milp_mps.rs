@@ -2,7 +2,9 @@
 
 use riskstl::milp::mps::{read_mps, write_mps};
 use riskstl::milp::synthetic::avoid_reach;
-use riskstl::milp::{BranchAndBound, MilpError, MilpProblem, MilpSolver, SolveStatus, VarKind};
+use riskstl::milp::{
+    BranchAndBound, MilpError, MilpProblem, MilpSolver, ObjectiveSense, SolveStatus, VarKind,
+};
 
 fn fixture() -> MilpProblem {
     let text = std::fs::read_to_string("tests/fixtures/mps/small.mps").unwrap();
@@ -23,17 +25,18 @@ fn hand_written_file_reads_as_written() {
     assert_eq!((p.rows[0].lower, p.rows[0].upper), (f64::NEG_INFINITY, 4.0));
     assert_eq!((p.rows[1].lower, p.rows[1].upper), (1.0, 6.0));
     assert_eq!((p.rows[2].lower, p.rows[2].upper), (0.5, 0.5));
-    // maximisation negated: min -3x - 2y - 4z - 1 (RHS on obj = -1 -> offset +1, negated)
-    assert_eq!(p.objective, vec![(0, -3.0), (1, -2.0), (2, -4.0)]);
-    assert_eq!(p.objective_offset, -1.0);
+    // kept as written: max 3x + 2y + 4z + 1 (RHS on obj = -1 -> offset +1)
+    assert_eq!(p.sense, ObjectiveSense::Maximize);
+    assert_eq!(p.objective, vec![(0, 3.0), (1, 2.0), (2, 4.0)]);
+    assert_eq!(p.objective_offset, 1.0);
 }
 
 #[test]
 fn hand_written_file_solves_to_hand_optimum() {
-    // see the comment block in the fixture: max = 8.5 + 1 -> min = -9.5 at (1.5, 0, 1)
+    // see the comment block in the fixture: max = 8.5 + 1 = 9.5 at (1.5, 0, 1)
     let s = BranchAndBound::default().solve(&fixture(), None).unwrap();
     assert_eq!(s.status, SolveStatus::Optimal);
-    assert!((s.objective.unwrap() + 9.5).abs() < 1e-6);
+    assert!((s.objective.unwrap() - 9.5).abs() < 1e-6);
     let x = s.x.unwrap();
     assert!((x[0] - 1.5).abs() < 1e-6 && x[1].abs() < 1e-9 && (x[2] - 1.0).abs() < 1e-9);
 }

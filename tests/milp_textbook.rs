@@ -186,7 +186,12 @@ fn knapsack16_matches_enumeration() {
 fn node_limit_gives_valid_incumbent_and_bound() {
     let mut p = MilpProblem::new("parity");
     let x: Vec<usize> = (0..12).map(|i| p.add_binary(format!("x{i}"))).collect();
-    p.add_le("half", x.iter().map(|&j| (j, 2.0)).collect(), 11.0);
+    // A continuous column fixed at 0 keeps presolve from rounding the side to 10 (the
+    // gcd rule for all-integer rows would prove 5 at the root).
+    let s0 = p.add_continuous("s0", 0.0, 0.0);
+    let mut row: Vec<(usize, f64)> = x.iter().map(|&j| (j, 2.0)).collect();
+    row.push((s0, 1.0));
+    p.add_le("half", row, 11.0);
     p.objective = x.iter().map(|&j| (j, -1.0)).collect();
     let opt = -5.0;
     let settings = BnbSettings {

@@ -157,6 +157,7 @@ fn agree(s: &mut DualSimplex, p: &MilpProblem, lo: &[f64], hi: &[f64], tag: &str
             assert!((p.objective_value(x) - objective).abs() < 1e-7);
         }
         (SimplexOutcome::Infeasible, LpOutcome::Infeasible) => {}
+        (SimplexOutcome::Unbounded, LpOutcome::Unbounded) => {}
         (SimplexOutcome::Infeasible, LpOutcome::Unbounded) => {
             // Clarabel found an improving ray; feasibility decides.
             let mut f = p.clone();
@@ -344,14 +345,14 @@ fn problems_without_rows_and_with_free_columns() {
         }
         o => panic!("{o:?}"),
     }
-    // A free column with a cost and no row to stop it: the simplex cannot conclude (the
-    // branch and bound then asks Clarabel, which reports the LP unbounded).
+    // A free column with a cost and no row to stop it: unbounded (the ray LP finds the
+    // direction z -> -inf, the feasibility LP the point z = 0).
     let mut q = MilpProblem::new("free");
     q.add_continuous("z", f64::NEG_INFINITY, f64::INFINITY);
     q.objective = vec![(0, 1.0)];
     let mut s = DualSimplex::new(&q, SimplexSettings::default()).unwrap();
     let (lo, hi) = bounds(&q);
-    assert_eq!(s.solve(&lo, &hi, f64::INFINITY), SimplexOutcome::Failed);
+    assert_eq!(s.solve(&lo, &hi, f64::INFINITY), SimplexOutcome::Unbounded);
     // A free column held by rows: z >= 1 and z <= 5, min z.
     q.add_ge("l", vec![(0, 1.0)], 1.0);
     q.add_le("u", vec![(0, 1.0)], 5.0);
