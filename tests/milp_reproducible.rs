@@ -53,5 +53,7 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    assert_eq!(h, 1163155525924115932);
+    // Re-pinned for the Markowitz basis LU and the exact-status search (issue 10): the
+    // factors round differently, no bound is padded, and the final point is polished.
+    assert_eq!(h, 4115179695760711976);
 }

@@ -48,6 +48,7 @@ use serde::{Deserialize, Serialize};
 
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum SolveStatus {
     /// Proven optimal within the gap tolerances.
     Optimal,

@@ -11,8 +11,9 @@
 //! stable implementation"):
 //!
 //! * pricing by dual steepest edge (Forrest & Goldfarb 1992, weights reset to 1 on a new
-//!   basis), Harris' two-pass ratio test with the largest pivot among near-ties;
-//! * a sparse left-looking LU of the basis with eta-file updates ([`lu`]), refactorised
+//!   basis), a bound-flipping ("long-step") ratio test with Harris' tolerance picking the
+//!   largest pivot among near-ties;
+//! * a sparse Markowitz LU of the basis with eta-file updates ([`lu`]), refactorised
 //!   every [`REFACTOR`] pivots, after which primal and dual values are recomputed from
 //!   scratch; the row and column forms of the pivot element are compared at every pivot;
 //! * columns without the finite bound their reduced cost needs get an artificial bound
