@@ -167,6 +167,8 @@ pub struct DualSimplex {
     d: Vec<f64>,
     weights: Vec<f64>,
     artificial: Vec<bool>,
+    /// Number of `true` entries of `artificial`.
+    n_artificial: usize,
     lu: BasisLu,
     factored: bool,
     settings: SimplexSettings,
@@ -241,6 +243,7 @@ impl DualSimplex {
             d: vec![0.0; n + m],
             weights: vec![1.0; m],
             artificial: vec![false; n + m],
+            n_artificial: 0,
             lu: BasisLu::default(),
             factored: false,
             settings,

@@ -73,6 +73,7 @@ impl DualSimplex {
     /// missing) and set its value.
     fn place_nonbasic(&mut self) {
         let tol = self.settings.dual_tol;
+        self.n_artificial = 0;
         for j in 0..self.n + self.m {
             if self.pos[j] != NONE {
                 self.artificial[j] = false;
@@ -103,6 +104,7 @@ impl DualSimplex {
             };
             self.x[j] = v;
             self.artificial[j] = art;
+            self.n_artificial += usize::from(art);
         }
     }
 
@@ -339,7 +341,8 @@ impl DualSimplex {
                 // Optimal for the artificially bounded problem; optimal for the real one
                 // too when no artificial bound carries a reduced cost.
                 let tol = self.settings.dual_tol;
-                let binding = (0..n + m).any(|j| self.artificial[j] && self.d[j].abs() > tol);
+                let binding = self.n_artificial > 0
+                    && (0..n + m).any(|j| self.artificial[j] && self.d[j].abs() > tol);
                 return if binding {
                     RunEnd::Artificial
                 } else {
@@ -373,7 +376,7 @@ impl DualSimplex {
                     }
                     continue;
                 }
-                if self.artificial.iter().any(|&a| a) {
+                if self.n_artificial > 0 {
                     // Infeasible only within the artificial bounds.
                     return RunEnd::Artificial;
                 }
@@ -439,12 +442,15 @@ impl DualSimplex {
                 ColStatus::Upper
             };
             self.status[q] = ColStatus::Basic;
-            self.artificial[q] = false;
+            if self.artificial[q] {
+                self.artificial[q] = false;
+                self.n_artificial -= 1;
+            }
             self.lu.update(r, &col);
             if self.lu.updates() >= REFACTOR && !self.reinvert() {
                 return RunEnd::Failed;
             }
-            if cutoff.is_finite() && !self.artificial.iter().any(|&a| a) {
+            if cutoff.is_finite() && self.n_artificial == 0 {
                 let z = self.objective();
                 if z > cutoff + 1e-9 * (1.0 + cutoff.abs()) {
                     return RunEnd::Cutoff(z);
