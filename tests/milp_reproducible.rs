@@ -53,7 +53,7 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    // Re-pinned for the Markowitz basis LU (issue 10): its factors round differently, which
-    // changes low bits of the solutions and, through near-ties, some node counts.
-    assert_eq!(h, 15403865750299934974);
+    // Re-pinned for the Markowitz basis LU and the exact-status search (issue 10): the
+    // factors round differently, no bound is padded, and the final point is polished.
+    assert_eq!(h, 4115179695760711976);
 }
