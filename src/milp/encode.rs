@@ -35,7 +35,7 @@ mod paper;
 
 pub use paper::{paper_first_step, paper_formula, paper_system, PAPER_HORIZON};
 
-use super::model::{MilpError, MilpProblem};
+use super::model::{MilpError, MilpProblem, FEAS_TOL};
 use crate::stl::Formula;
 use crate::system::LinearSystem;
 use builder::{Encoder, Ind, Plan};
@@ -242,8 +242,10 @@ impl StlMilp {
     /// A full variable vector for the plan (`states` for steps `0..=horizon`, `inputs`
     /// for steps `t0..horizon`): every auxiliary, indicator and binary is set to the
     /// value the encoding intends (the first satisfied disjunct is chosen). Returns
-    /// `None` when the vector is not feasible (within 1e-6), e.g. because the plan
-    /// violates the formula, the dynamics or a bound, or has the wrong shape.
+    /// `None` when the vector is not feasible (within tolerance), e.g. because the plan
+    /// violates the formula, the dynamics or a bound, or has the wrong shape. The check
+    /// is relative, `FEAS_TOL · (1 + max |value|)`, as the encoder's folds (docs/milp.md,
+    /// "Tolerance policy").
     pub fn warm_start(&self, states: &[Vec<f64>], inputs: &[Vec<f64>]) -> Option<Vec<f64>> {
         let s = &self.source;
         let p = HorizonProblem {
@@ -255,7 +257,7 @@ impl StlMilp {
         };
         let enc = run(&p, &s.cost, &s.settings, Some((states, inputs))).ok()?;
         let values = enc.values?;
-        let tol = 1e-6 * (1.0 + values.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+        let tol = FEAS_TOL * (1.0 + values.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
         (values.len() == self.problem.vars.len() && self.problem.max_violation(&values) <= tol)
             .then_some(values)
     }

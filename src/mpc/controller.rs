@@ -1,6 +1,8 @@
 //! [`MpcController`]: one solve per control step, warm start, fallback.
 
-use super::problem::{build_relaxed_problem, build_step_problem, MpcProblem};
+use super::problem::{
+    build_recovery_problem, build_relaxed_problem, build_step_problem, MpcProblem,
+};
 use super::ControllerKind;
 use crate::milp::encode::StlMilp;
 use crate::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
@@ -27,10 +29,25 @@ pub struct Plan {
 pub enum Fallback {
     /// A plan of the problem with the observed past violations forgiven.
     RelaxedPast,
+    /// A plan of the recovery problem: robustness maximised (negative allowed), the
+    /// state box soft (see [`build_recovery_problem`]).
+    Recovery,
     /// The input of the last feasible plan for this step.
     PreviousPlan,
     /// Zero input (no plan covers this step).
     ZeroInput,
+}
+
+impl Fallback {
+    /// The name used in JSON and tables (`"relaxed-past"`, `"recovery"`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fallback::RelaxedPast => "relaxed-past",
+            Fallback::Recovery => "recovery",
+            Fallback::PreviousPlan => "previous-plan",
+            Fallback::ZeroInput => "zero-input",
+        }
+    }
 }
 
 /// The record of one control step.
@@ -151,16 +168,20 @@ impl<'a> MpcController<'a> {
             Ok(Some(milp)) => Some(self.solve(&milp, t, past)),
             _ => None,
         };
-        match relaxed {
-            Some(Attempt::Planned(mut record)) => {
-                record.fallback = Some(Fallback::RelaxedPast);
-                record.status = first.status;
-                record.solve_ms += first.solve_ms;
-                record.nodes += first.nodes;
-                record
+        let failed = match relaxed {
+            Some(Attempt::Planned(record)) => {
+                return with_fallback(record, Fallback::RelaxedPast, &first)
             }
-            Some(Attempt::Failed(second)) => self.fallback(t, first.merge(second)),
-            None => self.fallback(t, first),
+            Some(Attempt::Failed(second)) => first.merge(second),
+            None => first,
+        };
+        let recovery = match build_recovery_problem(self.problem, self.kind, t, past) {
+            Ok(milp) => self.solve(&milp, t, past),
+            Err(e) => Attempt::failed(None, Some(e.to_string())),
+        };
+        match recovery {
+            Attempt::Planned(record) => with_fallback(record, Fallback::Recovery, &failed),
+            Attempt::Failed(third) => self.fallback(t, failed.merge(third)),
         }
     }
 
@@ -263,6 +284,16 @@ impl<'a> MpcController<'a> {
         let (states, inputs) = self.shifted_plan(t, past)?;
         milp.warm_start(&states, &inputs)
     }
+}
+
+/// A fallback's record: the fallback kind, the first attempt's status, all effort.
+fn with_fallback(mut record: StepRecord, kind: Fallback, failed: &Failure) -> StepRecord {
+    record.fallback = Some(kind);
+    record.status = failed.status;
+    record.error = failed.error.clone();
+    record.solve_ms += failed.solve_ms;
+    record.nodes += failed.nodes;
+    record
 }
 
 /// The plan in a solution vector (`None` if the vector is too short).

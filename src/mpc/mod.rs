@@ -22,20 +22,27 @@
 //! first step, identical in every run, once and shares it). A step without a usable plan
 //! (infeasible, stopped at a limit without an incumbent, numerical trouble, or a problem
 //! that cannot be built) falls back, in this order, to
-//! 1. the problem with the observed past violations of the required safety parts
-//!    forgiven ([`relax_past`]: once the noise has pushed a fixed past state into the
-//!    obstacle, the rest of the specification is still pursued);
-//! 2. the remainder of the last feasible plan (its input for step `t`);
-//! 3. zero input when no plan covers `t`.
+//! 1. `relaxed-past`: the problem with the observed past violations of the required
+//!    safety parts forgiven ([`relax_past`]: once the noise has pushed a fixed past state
+//!    into the obstacle, the rest of the specification is still pursued);
+//! 2. `recovery`: the step problem made always feasible ([`build_recovery_problem`]):
+//!    the past forgiven as in 1, the specification replaced by maximising its robustness
+//!    (negative allowed), the state box soft with its slack charged in the objective
+//!    (after a velocity jump out of the box the plan brakes back into it);
+//! 3. `previous-plan`: the remainder of the last feasible plan (its input for step `t`);
+//! 4. `zero-input` when no plan covers `t`.
 //!
-//! Every fallback is counted in the run's record; none aborts the run.
+//! Every fallback is counted by kind in the run's record; none aborts the run.
 
 pub mod controller;
 pub mod problem;
 pub mod relax;
 
 pub use controller::{Fallback, MpcController, Plan, StepRecord};
-pub use problem::{build_relaxed_problem, build_step_problem, MpcProblem, BACK_OFF};
+pub use problem::{
+    build_recovery_problem, build_relaxed_problem, build_step_problem, MpcProblem, BACK_OFF,
+    RECOVERY_ROBUSTNESS_WEIGHT, RECOVERY_SLACK_WEIGHT,
+};
 pub use relax::relax_past;
 
 use serde::{Deserialize, Serialize};

@@ -2,7 +2,7 @@
 
 use super::relax::relax_past;
 use super::{ControllerKind, MpcError};
-use crate::milp::encode::{encode, EncodeSettings, HorizonProblem, StlCost, StlMilp};
+use crate::milp::encode::{encode, EncodeMode, EncodeSettings, HorizonProblem, StlCost, StlMilp};
 use crate::milp::BnbSettings;
 use crate::risk::{tighten, Tightened, TighteningSettings};
 use crate::stl::Formula;
@@ -14,6 +14,15 @@ use crate::system::{Disturbance, LinearSystem};
 /// state a hair inside a forbidden set, where, once observed and fixed, it would make
 /// every later problem infeasible.
 pub const BACK_OFF: f64 = 1e-4;
+
+/// Objective weight of the robustness in the recovery problem (per metre of
+/// robustness, against the cost's `Σ|u|` weight, typically 1).
+pub const RECOVERY_ROBUSTNESS_WEIGHT: f64 = 10.0;
+
+/// Objective weight of the state-box slack in the recovery problem, per unit of
+/// violation and step: large against the robustness, so the plan re-enters the box as
+/// fast as the inputs allow, then pursues the specification.
+pub const RECOVERY_SLACK_WEIGHT: f64 = 1000.0;
 
 /// The receding-horizon control problem of eq. mpc_prob: the control model, the
 /// specification, the objective and the solver settings, all in control steps.
@@ -114,6 +123,86 @@ pub fn build_relaxed_problem(
     build(p, kind, t, past, true)
 }
 
+/// The recovery problem of step `t`: the step problem made always feasible. The
+/// specification (with the observed past violations forgiven, as in
+/// [`build_relaxed_problem`]) is replaced by maximising its robustness, negative values
+/// allowed (weight [`RECOVERY_ROBUSTNESS_WEIGHT`]), and every state bound at the future
+/// steps is soft: `lo - s <= x <= hi + s`, `s >= 0` charged [`RECOVERY_SLACK_WEIGHT`] per
+/// unit and step. The slack is non-zero only where the observed state has left the box
+/// (a large disturbance) or must leave it before the inputs can bring it back.
+///
+/// # Errors
+/// As [`build_step_problem`] (e.g. a missing bound when the inputs are unbounded too).
+pub fn build_recovery_problem(
+    p: &MpcProblem,
+    kind: ControllerKind,
+    t: usize,
+    past: &[Vec<f64>],
+) -> Result<StlMilp, MpcError> {
+    let formula = step_formula(p, kind, t)?;
+    let formula = relax_past(&formula, past, &p.system.variables).unwrap_or(formula);
+    let mut soft = p.system.clone();
+    for b in &mut soft.state_bounds {
+        *b = (f64::NEG_INFINITY, f64::INFINITY);
+    }
+    let settings = EncodeSettings {
+        mode: EncodeMode::Robustness {
+            weight: RECOVERY_ROBUSTNESS_WEIGHT,
+        },
+        allow_negative_robustness: true,
+        ..p.encode.clone()
+    };
+    let hp = HorizonProblem {
+        formula: &formula,
+        system: &soft,
+        past,
+        horizon: p.plan_end(t),
+        offset: offset(p, kind),
+    };
+    let mut milp = encode(&hp, &p.cost, &settings)?;
+    let prob = &mut milp.problem;
+    for (tau, row) in milp.state_vars.iter().enumerate().skip(t + 1) {
+        for (i, (&x, &(lo, hi))) in row.iter().zip(&p.system.state_bounds).enumerate() {
+            if !lo.is_finite() && !hi.is_finite() {
+                continue;
+            }
+            let s = prob.add_continuous(format!("slack[{tau}][{i}]"), 0.0, f64::INFINITY);
+            prob.objective.push((s, RECOVERY_SLACK_WEIGHT));
+            if hi.is_finite() {
+                prob.add_le(
+                    format!("soft-hi[{tau}][{i}]"),
+                    vec![(x, 1.0), (s, -1.0)],
+                    hi,
+                );
+            }
+            if lo.is_finite() {
+                prob.add_ge(format!("soft-lo[{tau}][{i}]"), vec![(x, 1.0), (s, 1.0)], lo);
+            }
+        }
+    }
+    Ok(milp)
+}
+
+/// The disturbance mean as the offset of the tightened controller's prediction.
+fn offset(p: &MpcProblem, kind: ControllerKind) -> Option<&[f64]> {
+    match (kind, &p.disturbance) {
+        (ControllerKind::Tightened, Some(d)) if d.mean.iter().any(|&m| m != 0.0) => {
+            Some(d.mean.as_slice())
+        }
+        _ => None,
+    }
+}
+
+/// The (tightened for Type 2) formula of step `t`, backed off at the future steps.
+fn step_formula(p: &MpcProblem, kind: ControllerKind, t: usize) -> Result<Formula, MpcError> {
+    let tightened = match kind {
+        ControllerKind::Tightened => p.tightened(t)?,
+        ControllerKind::Nominal => None,
+    };
+    let formula = tightened.as_ref().map_or(&p.formula, |t| &t.formula);
+    Ok(back_off(formula, t))
+}
+
 fn build(
     p: &MpcProblem,
     kind: ControllerKind,
@@ -121,17 +210,7 @@ fn build(
     past: &[Vec<f64>],
     relaxed: bool,
 ) -> Result<Option<StlMilp>, MpcError> {
-    let tightened = match kind {
-        ControllerKind::Tightened => p.tightened(t)?,
-        ControllerKind::Nominal => None,
-    };
-    // a disturbance with a mean shifts the predicted mean trajectory
-    let offset = match (&tightened, &p.disturbance) {
-        (Some(_), Some(d)) if d.mean.iter().any(|&m| m != 0.0) => Some(d.mean.as_slice()),
-        _ => None,
-    };
-    let formula = tightened.as_ref().map_or(&p.formula, |t| &t.formula);
-    let backed_off = back_off(formula, t);
+    let backed_off = step_formula(p, kind, t)?;
     let formula = if relaxed {
         match relax_past(&backed_off, past, &p.system.variables) {
             Some(f) => f,
@@ -145,7 +224,8 @@ fn build(
         system: &p.system,
         past,
         horizon: p.plan_end(t),
-        offset,
+        // a disturbance with a mean shifts the predicted mean trajectory
+        offset: offset(p, kind),
     };
     Ok(Some(encode(&hp, &p.cost, &p.encode)?))
 }

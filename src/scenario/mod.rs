@@ -26,7 +26,7 @@ pub use format::{
     Agent, CostSpec, Distribution, DisturbanceSpec, Dynamics, GoalSpec, MatrixDynamics, MpcSpec,
     RiskBounds, Scenario, TighteningSpec,
 };
-pub use prepare::{definition_deltas, Prepared, STEP_TOLERANCE};
+pub use prepare::{definition_deltas, Prepared, MAX_PLAN_STEPS, STEP_TOLERANCE};
 pub use presets::{preset, preset_json, PRESETS};
 
 use serde::{Deserialize, Serialize};

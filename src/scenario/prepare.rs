@@ -5,7 +5,8 @@ use super::build::{disturbance, stacked_system};
 use super::format::Scenario;
 use super::ScenarioError;
 use crate::milp::encode::{EncodeSettings, GoalCost, StlCost};
-use crate::mpc::MpcProblem;
+use crate::milp::MilpError;
+use crate::mpc::{build_step_problem, ControllerKind, MpcError, MpcProblem};
 use crate::risk::TighteningSettings;
 use crate::sim::violations::{collect_checks, reported_definitions};
 use crate::sim::ClosedLoopProblem;
@@ -15,6 +16,13 @@ use std::collections::BTreeMap;
 
 /// Relative tolerance when a time in seconds must be a multiple of a step.
 pub const STEP_TOLERANCE: f64 = 1e-9;
+
+/// The longest plan a scenario may ask for, in control steps: `len(φ)` and
+/// `len(φ) + mpc.horizon` (the last plan's end) must not exceed it. A closed-loop run
+/// solves `len(φ)` MILPs whose size grows with the plan length; at 1000 steps one LP
+/// relaxation already has ~6000 variables per agent, and a run takes minutes on a
+/// 2-core machine (docs/scenario.md, "Limits").
+pub const MAX_PLAN_STEPS: usize = 1000;
 
 /// A validated scenario, ready to simulate: the closed-loop problem (which contains the
 /// controller's problem) and what the front ends and figures show about it.
@@ -55,6 +63,55 @@ fn check_delta(d: f64, field: &str) -> Result<(), ScenarioError> {
         Ok(())
     } else {
         Err(err(field, format!("risk bound {d} is not in (0, 1)")))
+    }
+}
+
+/// `len(φ)` and the last plan's end within [`MAX_PLAN_STEPS`].
+fn check_plan_length(
+    steps: usize,
+    plan_steps: Option<usize>,
+    cp: f64,
+) -> Result<(), ScenarioError> {
+    if steps > MAX_PLAN_STEPS {
+        return Err(err(
+            "formula",
+            format!(
+                "len(φ) is {steps} control steps ({} s at {cp} s); at most {MAX_PLAN_STEPS} \
+                 are supported (shorten the time bounds or lengthen control_period)",
+                steps as f64 * cp
+            ),
+        ));
+    }
+    let end = steps
+        .saturating_sub(1)
+        .saturating_add(plan_steps.unwrap_or(0));
+    if end > MAX_PLAN_STEPS {
+        return Err(err(
+            "mpc.horizon",
+            format!(
+                "plans would end at step {end}; len(φ) - 1 + mpc.horizon must be at most \
+                 {MAX_PLAN_STEPS} control steps"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Encode the first step's problem once (nominal controller, from the initial state):
+/// a problem that can never be built (a big-M without a bound: a disjunction over
+/// states with no state or input bounds) is an error here, not a run of zero-input
+/// fallbacks.
+fn check_buildable(mpc: &MpcProblem, x0: &[f64]) -> Result<(), ScenarioError> {
+    match build_step_problem(mpc, ControllerKind::Nominal, 0, &[x0.to_vec()]) {
+        Err(MpcError::Milp(e @ MilpError::MissingBound(_))) => Err(err(
+            "agents",
+            format!("the control problem cannot be built: {e}"),
+        )),
+        Err(MpcError::Milp(e @ MilpError::Encoding(_))) => Err(err(
+            "formula",
+            format!("the control problem cannot be built: {e}"),
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -119,6 +176,7 @@ impl Scenario {
         if steps == 0 {
             return Err(err("formula", "len(φ) is 0: there is nothing to control"));
         }
+        check_plan_length(steps, plan_steps, cp)?;
         let checks = collect_checks(&formula);
         let subformulas = reported_definitions(&spec);
         let mpc = MpcProblem {
@@ -135,6 +193,7 @@ impl Scenario {
             tightening,
             solver: self.solver.clone(),
         };
+        check_buildable(&mpc, &x0)?;
         Ok(Prepared {
             scenario: self.clone(),
             spec,

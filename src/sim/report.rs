@@ -53,6 +53,10 @@ pub struct MonteCarloReport {
     pub fallbacks: usize,
     /// Runs with at least one fallback.
     pub runs_with_fallback: usize,
+    /// Control steps per fallback kind (`"relaxed-past"`, `"recovery"`,
+    /// `"previous-plan"`, `"zero-input"`; kinds that did not occur are left out).
+    #[serde(default)]
+    pub fallback_kinds: BTreeMap<String, usize>,
     /// Solver wall time per solve, milliseconds.
     pub solve_ms: Summary,
     /// Branch-and-bound nodes per solve.
@@ -178,10 +182,23 @@ pub fn aggregate(
         violation_rate,
         fallbacks: runs.iter().map(|r| r.fallbacks).sum(),
         runs_with_fallback: runs.iter().filter(|r| r.fallbacks > 0).count(),
+        fallback_kinds: fallback_kinds(runs),
         solve_ms: Summary::of(&solves.iter().map(|s| s.solve_ms).collect::<Vec<_>>()),
         nodes: Summary::of(&solves.iter().map(|s| s.nodes as f64).collect::<Vec<_>>()),
         robustness: Summary::of(&runs.iter().map(|r| r.robustness).collect::<Vec<_>>()),
     })
+}
+
+/// Fallback steps of all runs by kind.
+fn fallback_kinds(runs: &[RunResult]) -> BTreeMap<String, usize> {
+    let mut kinds = BTreeMap::new();
+    for f in runs
+        .iter()
+        .flat_map(|r| r.steps.iter().filter_map(|s| s.fallback))
+    {
+        *kinds.entry(f.as_str().to_string()).or_insert(0) += 1;
+    }
+    kinds
 }
 
 /// The content of `results.json`: one report per controller type.

@@ -218,7 +218,7 @@ export interface Tightened {
 }
 
 export type SolveStatus = "Optimal" | "Infeasible" | "Unbounded" | "LimitReached" | "NumericalTrouble";
-export type Fallback = "relaxed-past" | "previous-plan" | "zero-input";
+export type Fallback = "relaxed-past" | "recovery" | "previous-plan" | "zero-input";
 
 export interface StepRecord {
   t: number;
@@ -279,6 +279,8 @@ export interface MonteCarloReport {
   violation_rate: Record<string, ViolationStat>;
   fallbacks: number;
   runs_with_fallback: number;
+  /** Fallback steps per kind (kinds that did not occur are left out). */
+  fallback_kinds: Partial<Record<Fallback, number>>;
   solve_ms: Summary;
   nodes: Summary;
   robustness: Summary;

@@ -106,9 +106,20 @@ fn column(r: &MonteCarloReport) -> Vec<String> {
             if v.within_delta { "" } else { " > delta" }
         ));
     }
+    let kinds: Vec<String> = r
+        .fallback_kinds
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
     col.push(format!(
-        "fallbacks: {} (in {} runs)",
-        r.fallbacks, r.runs_with_fallback
+        "fallbacks: {} (in {} runs){}",
+        r.fallbacks,
+        r.runs_with_fallback,
+        if kinds.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", kinds.join(", "))
+        }
     ));
     col.push(format!(
         "solve ms: median {:.1}, p95 {:.1}, max {:.1} ({} solves)",

@@ -9,6 +9,7 @@
 //! these through the min/max structure of the robustness semantics. Those intervals
 //! give every big-M (`M = r̄ - ρ_lo`) and decide subformulas that are constant.
 
+use crate::milp::model::FEAS_TOL;
 use crate::stl::{Formula, Predicate};
 use std::collections::HashMap;
 
@@ -34,7 +35,10 @@ fn dot_interval(row: impl Iterator<Item = f64>, x: &[Iv]) -> Iv {
 /// One step of the reachable-set interval propagation, intersected with `state_box`.
 ///
 /// Returns the box and whether the intersection was empty (then the box is the
-/// reachable interval alone, and the program is infeasible).
+/// reachable interval alone, and the program is infeasible). An intersection empty by
+/// at most [`FEAS_TOL`] (a reachable point a rounding error outside a bound, e.g.
+/// `px = 0 - 3e-37` against `px >= 0`) is not empty: the box is the hull of both
+/// ends, which the solver accepts at its tolerance (docs/milp.md, "Tolerance policy").
 pub(crate) fn propagate(
     a: &nalgebra::DMatrix<f64>,
     b: &nalgebra::DMatrix<f64>,
@@ -55,11 +59,13 @@ pub(crate) fn propagate(
                 .copied()
                 .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
             let (l, h) = (rl.max(sl), rh.min(sh));
-            if l > h {
+            if l <= h {
+                (l, h)
+            } else if l - h <= FEAS_TOL {
+                (h, l)
+            } else {
                 empty = true;
                 (rl, rh)
-            } else {
-                (l, h)
             }
         })
         .collect();

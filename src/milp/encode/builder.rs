@@ -16,11 +16,6 @@ pub(crate) type Plan<'a> = (&'a [Vec<f64>], &'a [Vec<f64>]);
 /// Maximum formula nesting accepted (the encoder recurses over the formula).
 pub(crate) const MAX_DEPTH: usize = 200;
 
-/// Tolerance used when choosing disjuncts for warm-start values (a plan from an LP
-/// vertex meets its predicates only up to the LP tolerance, ~1e-7; the warm start is
-/// accepted within 1e-6).
-pub(crate) const VALUE_TOL: f64 = 1e-6;
-
 /// The robustness target `r` of the constraints `r <= ρ(φ, t)`: the constant 0 in
 /// satisfy mode, a variable in robustness mode.
 #[derive(Clone, Copy, Debug)]

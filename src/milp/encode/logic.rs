@@ -16,14 +16,17 @@
 //! - `φ R[a,b] ψ` (∀t': ψ(t') ∨ ∃t'' ∈ [t, t']: φ(t'')): binaries `e_{t''}` with
 //!   `Σ e <= z` marking the first φ, and ψ(t') under `w_{t'} >= z - Σ_{t'' <= t'} e_{t''}`.
 //!
-//! Subformulas whose robustness interval lies above `r̄` are dropped (always hold) and
-//! those below `r_lo` force their indicator to 0 (never hold); predicates at the fixed
-//! steps `t <= t0` are exactly such constants, so they never cost a binary. A
-//! disjunction with a single remaining candidate takes its parent's indicator.
+//! Subformulas whose robustness interval lies above `r̄ - FEAS_TOL` are dropped (always
+//! hold) and those below `r_lo - FEAS_TOL` force their indicator to 0 (never hold);
+//! predicates at the fixed steps `t <= t0` are exactly such constants, so they never
+//! cost a binary. A value within [`FEAS_TOL`] of the threshold counts as holding: it is
+//! where a plan accepted at the solver's tolerance put it (docs/milp.md, "Tolerance
+//! policy"). Every big-M gets `FEAS_TOL` of room beyond its interval for the same
+//! reason. A disjunction with a single remaining candidate takes its parent's indicator.
 
-use super::builder::{Encoder, Ind, VALUE_TOL};
+use super::builder::{Encoder, Ind};
 use super::DisjunctionEncoding;
-use crate::milp::model::{MilpError, VarKind};
+use crate::milp::model::{is_inf, MilpError, VarKind, FEAS_TOL};
 use crate::stl::{Formula, Predicate};
 
 /// A leaf `sign * (a·x_t + b - margin(t))` as a sparse affine expression over the
@@ -66,10 +69,10 @@ impl Encoder<'_> {
     /// `ind = 1 ⇒ r <= f(t)`.
     pub(crate) fn imply(&mut self, f: &Formula, t: usize, ind: Ind) -> Result<(), MilpError> {
         let (lo, hi) = self.rho_bounds(f, t);
-        if lo >= self.r.hi {
+        if lo >= self.r.hi - FEAS_TOL {
             return Ok(());
         }
-        if hi < self.r.lo || matches!(f, Formula::False) {
+        if hi < self.r.lo - FEAS_TOL || matches!(f, Formula::False) {
             self.forbid(ind);
             return Ok(());
         }
@@ -109,8 +112,10 @@ impl Encoder<'_> {
                 self.prob.add_ge(name, coeffs, -leaf.constant);
             }
             Some(z) => {
-                let big_m = self.r.hi - lo;
-                if !big_m.is_finite() {
+                // room of FEAS_TOL: a point interval (a determined state) still leaves
+                // the disjunct's row slack at the solver's tolerance
+                let big_m = (self.r.hi - lo).max(0.0) + FEAS_TOL;
+                if !big_m.is_finite() || is_inf(big_m) {
                     return Err(MilpError::MissingBound(format!(
                         "predicate {:?} (constant {}) at step {t} under a disjunction needs a \
                          finite bound on its value: give state bounds or input bounds",
@@ -168,12 +173,12 @@ impl Encoder<'_> {
     /// Whether `f(t)` can still hold (its robustness may reach `r`).
     fn possible(&mut self, f: &Formula, t: usize) -> bool {
         let hi = self.rho_bounds(f, t).1;
-        hi >= self.r.lo && !matches!(f, Formula::False)
+        hi >= self.r.lo - FEAS_TOL && !matches!(f, Formula::False)
     }
 
     /// Whether `f(t)` holds on the valuation trace.
     fn holds_on_trace(&mut self, f: &Formula, t: usize) -> bool {
-        self.value_rho(f, t) >= self.r.value - VALUE_TOL
+        self.value_rho(f, t) >= self.r.value - FEAS_TOL
     }
 
     /// `ind = 1 ⇒ ∨_k r <= items_k`.
@@ -366,7 +371,7 @@ impl Encoder<'_> {
             );
         }
         for s in a..=b {
-            if self.rho_bounds(psi, s).0 >= self.r.hi {
+            if self.rho_bounds(psi, s).0 >= self.r.hi - FEAS_TOL {
                 continue;
             }
             let prefix: Vec<usize> = es
