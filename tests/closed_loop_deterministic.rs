@@ -142,8 +142,13 @@ fn check_loop(name: &str) {
             .map(|u| u.abs())
             .sum::<f64>();
     // The first step solved on its own to a near-zero gap: the optimum of the whole task.
-    let first = build_step_problem(&p.mpc, ControllerKind::Nominal, 0, &[p.x0.clone()])
-        .expect("first step builds");
+    let first = build_step_problem(
+        &p.mpc,
+        ControllerKind::Nominal,
+        0,
+        std::slice::from_ref(&p.x0),
+    )
+    .expect("first step builds");
     let settings = BnbSettings {
         rel_gap: 1e-9,
         abs_gap: 1e-9,

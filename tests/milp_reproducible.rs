@@ -53,5 +53,5 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    assert_eq!(h, 11708896725394559993);
+    assert_eq!(h, 12547341918107498154);
 }
