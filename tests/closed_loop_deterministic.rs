@@ -192,30 +192,43 @@ fn stepping_stones_loop_has_no_fallback_and_the_first_steps_cost() {
 }
 
 #[test]
-#[ignore = "long: several seconds each in debug"]
 fn either_or_t16_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("either-or-t16-l1");
 }
 
 #[test]
-#[ignore = "long: several seconds each in debug"]
 fn either_or_t18_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("either-or-t18-l1");
 }
 
-// multi-target-t15-l1 still falls back at step 7 (to recovery): the previous plan is
-// feasible within FEAS_TOL (row violation 9.5e-7), but propagation proves the problem
-// infeasible at its own 1e-7 (`src/milp/propagate.rs`, INFEAS_TOL; issue 10). With that
-// tolerance at FEAS_TOL the loop has no fallback; the test comes back with that change.
+// Left out until propagation tests infeasibility at FEAS_TOL (`src/milp/propagate.rs`
+// tests it at 1e-7, issue 10's part): multi-target-t15-l1, either-or-t16-feas,
+// narrow-passage-t10-feas, random-multitarget-s1-t12-feas and stepping-stones-t12-feas
+// fall back (to recovery) at steps where the previous plan is feasible within FEAS_TOL
+// (multi-target step 7: a row violated by 9.5e-7) but propagation proves the problem
+// infeasible. With propagation at FEAS_TOL all five have no fallback (measured).
 
 #[test]
-#[ignore = "long: several seconds each in debug"]
 fn random_multitarget_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("random-multitarget-s1-t12-l1");
 }
 
 #[test]
-#[ignore = "long: several seconds each in debug"]
 fn door_puzzle_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("door-puzzle1-t16-l1");
+}
+
+#[test]
+fn door_puzzle_feasibility_loop_has_no_fallback() {
+    check_loop("door-puzzle1-t16-feas");
+}
+
+#[test]
+fn either_or_t18_feasibility_loop_has_no_fallback() {
+    check_loop("either-or-t18-feas");
+}
+
+#[test]
+fn multi_target_feasibility_loop_has_no_fallback() {
+    check_loop("multi-target-t15-feas");
 }

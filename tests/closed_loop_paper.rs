@@ -37,7 +37,11 @@ fn paper_preset_100_runs_seed_1_stays_in_the_box_with_the_papers_pattern() {
     }
     assert_eq!((r.nominal.runs, r.tightened.runs), (100, 100));
     assert!(r.nominal.satisfied <= 60, "nominal {}", r.nominal.satisfied);
-    assert!(r.tightened.satisfied >= 95, "tightened {}", r.tightened.satisfied);
+    assert!(
+        r.tightened.satisfied >= 95,
+        "tightened {}",
+        r.tightened.satisfied
+    );
     for name in ["avoid1", "avoid2"] {
         let v = &r.tightened.violation_rate[name];
         assert_eq!(v.delta, 0.1);
