@@ -117,9 +117,9 @@ impl Encoder<'_> {
                 let big_m = (self.r.hi - lo).max(0.0) + FEAS_TOL;
                 if !big_m.is_finite() || is_inf(big_m) {
                     return Err(MilpError::MissingBound(format!(
-                        "predicate {:?} (constant {}) at step {t} under a disjunction needs a \
+                        "predicate {} at step {t} under a disjunction needs a \
                          finite bound on its value: give state bounds or input bounds",
-                        p.coeffs, p.constant
+                        Formula::Pred(p.clone())
                     )));
                 }
                 coeffs.push((z, -big_m));
