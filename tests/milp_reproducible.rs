@@ -53,5 +53,8 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    assert_eq!(h, 12547341918107498154);
+    // Re-pinned for the Markowitz basis LU (issue 10): its factors round differently, which
+    // changes low bits of the solutions and, through near-ties, some node counts; and for
+    // the encoder's FEAS_TOL big-M room (issue 11), which changes the step problems.
+    assert_eq!(h, 7257034507991908415);
 }
