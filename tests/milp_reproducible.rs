@@ -53,8 +53,7 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    // Re-pinned for the Markowitz basis LU (issue 10): its factors round differently, which
-    // changes low bits of the solutions and, through near-ties, some node counts; and for
-    // the encoder's FEAS_TOL big-M room (issue 11), which changes the step problems.
-    assert_eq!(h, 7257034507991908415);
+    // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10) and the
+    // encoder's FEAS_TOL big-M room (issue 11), which change the step problems.
+    assert_eq!(h, 5424705506082368805);
 }
