@@ -53,7 +53,7 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    // Re-pinned for the Markowitz basis LU and the exact-status search (issue 10): the
-    // factors round differently, no bound is padded, and the final point is polished.
-    assert_eq!(h, 4115179695760711976);
+    // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10) and the
+    // encoder's FEAS_TOL big-M room (issue 11), which change the step problems.
+    assert_eq!(h, 5424705506082368805);
 }

@@ -68,6 +68,17 @@ fn reference(p: &ClosedLoopProblem, kind: ControllerKind, runs: &[RunResult]) ->
         violation_rate,
         fallbacks: runs.iter().map(|r| r.fallbacks).sum(),
         runs_with_fallback: runs.iter().filter(|r| r.fallbacks > 0).count(),
+        fallback_kinds: {
+            let mut kinds = std::collections::BTreeMap::new();
+            for s in runs.iter().flat_map(|r| &r.steps) {
+                if let Some(f) = s.fallback {
+                    let name = serde_json::to_value(f).expect("a kind serialises");
+                    let name = name.as_str().expect("a string").to_string();
+                    *kinds.entry(name).or_insert(0) += 1;
+                }
+            }
+            kinds
+        },
         solve_ms: Summary::of(&solves.iter().map(|s| s.solve_ms).collect::<Vec<_>>()),
         nodes: Summary::of(&solves.iter().map(|s| s.nodes as f64).collect::<Vec<_>>()),
         robustness: Summary::of(&runs.iter().map(|r| r.robustness).collect::<Vec<_>>()),

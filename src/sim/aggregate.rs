@@ -62,6 +62,8 @@ pub struct RunStats {
     pub violations: Vec<Vec<bool>>,
     /// Steps that used a fallback.
     pub fallbacks: usize,
+    /// Those steps per fallback kind (`"recovery"`, ...).
+    pub fallback_kinds: BTreeMap<String, usize>,
     /// The step-0 solve (`None`: no solve ran); counted only for the first run folded in.
     pub first_solve: Option<Solve>,
     /// The solves of steps 1 and later.
@@ -83,6 +85,7 @@ impl RunStats {
                 .collect(),
             violations: r.violations.clone(),
             fallbacks: r.fallbacks,
+            fallback_kinds: fallback_kinds(&r.steps),
             first_solve: r.steps.iter().find(|s| s.t == 0).and_then(Solve::of),
             solves: r
                 .steps
@@ -92,6 +95,15 @@ impl RunStats {
                 .collect(),
         }
     }
+}
+
+/// Fallback steps per kind.
+fn fallback_kinds(steps: &[StepRecord]) -> BTreeMap<String, usize> {
+    let mut kinds = BTreeMap::new();
+    for f in steps.iter().filter_map(|s| s.fallback) {
+        *kinds.entry(f.as_str().to_string()).or_insert(0) += 1;
+    }
+    kinds
 }
 
 /// Solve times: exact up to [`EXACT_SOLVE_TIMES`], then binned.
@@ -204,6 +216,7 @@ pub struct Aggregator {
     violations: Vec<Vec<usize>>,
     fallbacks: usize,
     runs_with_fallback: usize,
+    fallback_kinds: BTreeMap<String, usize>,
     first_counted: bool,
     solve_ms: Times,
     nodes: BTreeMap<usize, usize>,
@@ -231,6 +244,7 @@ impl Aggregator {
             violations: p.checks.iter().map(|c| vec![0; c.units.len()]).collect(),
             fallbacks: 0,
             runs_with_fallback: 0,
+            fallback_kinds: BTreeMap::new(),
             first_counted: false,
             solve_ms: Times::default(),
             nodes: BTreeMap::new(),
@@ -264,6 +278,9 @@ impl Aggregator {
         }
         self.fallbacks += r.fallbacks;
         self.runs_with_fallback += usize::from(r.fallbacks > 0);
+        for (kind, &n) in &r.fallback_kinds {
+            *self.fallback_kinds.entry(kind.clone()).or_insert(0) += n;
+        }
         let first = if self.first_counted {
             None
         } else {
@@ -335,6 +352,7 @@ impl Aggregator {
             violation_rate,
             fallbacks: self.fallbacks,
             runs_with_fallback: self.runs_with_fallback,
+            fallback_kinds: self.fallback_kinds.clone(),
             solve_ms: self.solve_ms.summary(),
             nodes,
             robustness: Summary::of(&self.robustness),

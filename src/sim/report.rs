@@ -56,6 +56,10 @@ pub struct MonteCarloReport {
     pub fallbacks: usize,
     /// Runs with at least one fallback.
     pub runs_with_fallback: usize,
+    /// Control steps per fallback kind (`"relaxed-past"`, `"recovery"`,
+    /// `"previous-plan"`, `"zero-input"`; kinds that did not occur are left out).
+    #[serde(default)]
+    pub fallback_kinds: BTreeMap<String, usize>,
     /// Solver wall time per solve, milliseconds.
     pub solve_ms: Summary,
     /// Branch-and-bound nodes per solve.

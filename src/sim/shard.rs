@@ -31,6 +31,7 @@ use super::problem::ClosedLoopProblem;
 use super::report::ExperimentResults;
 use crate::mpc::ControllerKind;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::ops::Range;
 
@@ -219,6 +220,9 @@ struct Line {
     d: String,
     v: Vec<String>,
     f: usize,
+    /// Fallback steps per kind (left out when there are none).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    k: BTreeMap<String, usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     x0: Option<(f64, usize)>,
     x: Vec<(f64, usize)>,
@@ -306,6 +310,7 @@ impl<W: Write> ShardWriter<W> {
             d: bits(&stats.subformulas),
             v: stats.violations.iter().map(|v| bits(v)).collect(),
             f: stats.fallbacks,
+            k: stats.fallback_kinds.clone(),
             x0: if r.run == range.start {
                 stats.first_solve.as_ref().map(pair)
             } else {
@@ -527,6 +532,7 @@ impl<R: BufRead> ShardReader<R> {
             subformulas,
             violations,
             fallbacks: line.f,
+            fallback_kinds: line.k,
             first_solve: line.x0.map(solve),
             solves: line.x.into_iter().map(solve).collect(),
         };
