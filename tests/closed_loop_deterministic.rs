@@ -201,15 +201,6 @@ fn either_or_t18_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("either-or-t18-l1");
 }
 
-// Left out until propagation tests infeasibility at FEAS_TOL (`src/milp/propagate.rs`
-// tests it at 1e-7, issue 10's part): multi-target-t15-l1, either-or-t16-feas,
-// narrow-passage-t10-feas, random-multitarget-s1-t12-feas and stepping-stones-t12-feas
-// fall back (to recovery) at steps where the previous plan is feasible within FEAS_TOL
-// (multi-target step 7: a row violated by 9.5e-7) but propagation proves the problem
-// infeasible. With propagation at FEAS_TOL all five have no fallback (measured).
-// With the Markowitz LU (issue 10) either-or-t18-feas and multi-target-t15-feas fall
-// back as well; left out with the five until propagation tests at FEAS_TOL.
-
 #[test]
 fn random_multitarget_loop_has_no_fallback_and_the_first_steps_cost() {
     check_loop("random-multitarget-s1-t12-l1");
@@ -223,4 +214,21 @@ fn door_puzzle_loop_has_no_fallback_and_the_first_steps_cost() {
 #[test]
 fn door_puzzle_feasibility_loop_has_no_fallback() {
     check_loop("door-puzzle1-t16-feas");
+}
+
+/// The loops that fell back while propagation proved rows violated at 1e-7 (tighter than
+/// FEAS_TOL) and after the Markowitz LU: with propagation at FEAS_TOL they hold too.
+#[test]
+fn loops_that_needed_propagation_at_feas_tol() {
+    for name in [
+        "multi-target-t15-l1",
+        "either-or-t16-feas",
+        "narrow-passage-t10-feas",
+        "random-multitarget-s1-t12-feas",
+        "stepping-stones-t12-feas",
+        "either-or-t18-feas",
+        "multi-target-t15-feas",
+    ] {
+        check_loop(name);
+    }
 }
