@@ -29,7 +29,14 @@ function rows(reports, dt) {
       },
     ]);
   }
-  out.push(['Fallback steps (runs)', (r) => `${r.fallbacks} (${r.runs_with_fallback})`]);
+  // Fallbacks by kind, in the order the controller tries them (docs/scenario.md, "MPC").
+  const order = ['relaxed-past', 'recovery', 'previous-plan', 'zero-input'];
+  const kinds = (r) => {
+    const k = r.fallback_kinds ?? {};
+    const names = [...order.filter((n) => n in k), ...Object.keys(k).filter((n) => !order.includes(n))];
+    return names.length ? `: ${names.map((n) => `${esc(n)} ${k[n]}`).join(', ')}` : '';
+  };
+  out.push(['Fallback steps (runs) and kinds', (r) => `${r.fallbacks} (${r.runs_with_fallback} runs)${kinds(r)}`]);
   out.push(['Solve time ms: median / p95 / max', (r) => `${fmt(r.solve_ms.median, 1)} / ${fmt(r.solve_ms.p95, 1)} / ${fmt(r.solve_ms.max, 1)} (${r.solve_ms.count} solves)`]);
   out.push(['B&amp;B nodes: median / p95 / max', (r) => `${fmt(r.nodes.median, 0)} / ${fmt(r.nodes.p95, 0)} / ${fmt(r.nodes.max, 0)}`]);
   out.push(['Robustness of φ: median over runs', (r) => fmt(r.robustness.median, 3)]);

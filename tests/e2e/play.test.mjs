@@ -146,6 +146,14 @@ await t.run('summary: times in s, per step / per run, robustness median; stale a
   assert(/at t = \d+\.\d\d s/.test(text), `violation step as a time: ${text.slice(0, 300)}`);
   assert(text.includes('per step') && text.includes('per run'), 'per step and per run named');
   assert(text.includes('median') && !text.includes('/ mean'), 'robustness median, no mean');
+  // fallbacks by kind (issue 11), as counted in the results
+  const res = await page.evaluate(() => window.riskstl.lastResult);
+  for (const kind of ['nominal', 'tightened']) {
+    for (const [name, n] of Object.entries(res[kind].fallback_kinds ?? {})) {
+      assert(text.includes(`${name} ${n}`), `${kind}: fallback kind ${name} ${n} shown`);
+    }
+  }
+  assert(text.includes('Fallback steps (runs) and kinds'), 'fallback row names the kinds');
   assert((await page.getAttribute('[data-testid=results]', 'data-stale')) === 'false', 'fresh after the run');
   await setNumber(page, 'seed', 3);
   assert((await page.getAttribute('[data-testid=results]', 'data-stale')) === 'true', 'stale after an edit');
