@@ -608,7 +608,8 @@ const STL_WORDS: &[&str] = &[
     "y",
     "x[0]",
     "x[1]",
-    "x[1000000]",
+    "x[4096]",
+    "x[1000001]",
     "margin[",
     "margin[0.1, 0.2]",
     "[delta = 0.1]",
@@ -646,11 +647,19 @@ fn stl_text(bytes: &[u8]) -> Outcome {
         }
     };
     let f = &spec.formula;
-    let named = f.display_with(&spec.variables, spec.dt).to_string();
+    // Reprint with the names and re-parse with them fixed; with thousands of positional
+    // variables (`x[1000000]` names 10⁶) the positional reprint checks the same round
+    // trip without copying the name list three more times.
+    let (named, fixed) = if spec.variables.len() <= 4096 {
+        let named = f.display_with(&spec.variables, spec.dt).to_string();
+        (named, Some(spec.variables.clone()))
+    } else {
+        (f.display_with(&[], spec.dt).to_string(), None)
+    };
     let back = parse(
         &named,
         &ParseOptions {
-            variables: Some(spec.variables.clone()),
+            variables: fixed,
             ..opts
         },
     );

@@ -335,3 +335,32 @@ fn columns_count_characters_and_spans_are_bytes() {
         (ParseErrorKind::UnexpectedToken, 3, 9)
     );
 }
+
+/// The positional index limit is 10⁶ (docs/stl.md): `x[1000000]` names 10⁶ + 1
+/// variables `x[0]` … `x[1000000]` in order; `x[1000001]`, negative and fractional
+/// indices are errors; named variables do not mix with positional ones either way.
+#[test]
+fn positional_index_limit() {
+    let spec = parse("x[1000000] >= 0 & x[2] <= 1", &ParseOptions::default()).unwrap();
+    assert_eq!(spec.variables.len(), 1_000_001);
+    assert_eq!(spec.variables[0], "x[0]");
+    assert_eq!(spec.variables[2], "x[2]");
+    assert_eq!(spec.variables[1_000_000], "x[1000000]");
+    assert_eq!(
+        spec.formula,
+        Formula::And(vec![
+            Formula::Pred(pred(&[(1_000_000, 1.0)], 0.0)),
+            Formula::Pred(pred(&[(2, -1.0)], 1.0)),
+        ])
+    );
+    for bad in [
+        "x[1000001] >= 0",
+        "x[-1] >= 0",
+        "x[1.5] >= 0",
+        "x[0] >= 0 & y <= 1",
+        "y >= 0 & x[0] <= 1",
+    ] {
+        let e = parse(bad, &ParseOptions::default()).unwrap_err();
+        assert_eq!(e.kind, ParseErrorKind::BadPositionalVariable, "{bad}");
+    }
+}

@@ -87,11 +87,14 @@ impl Parser<'_> {
                 return bad(self, format!("x[{i}] cannot be mixed with named variables"));
             }
             self.positional = true;
-            while self.vars.len() <= i {
-                let k = self.vars.len();
-                let name = format!("x[{k}]");
-                self.var_index.insert(name.clone(), k);
-                self.vars.push(name);
+            // No `var_index` entries: a bare name cannot be `x[k]` (brackets are
+            // tokens), and named variables are rejected once positional ones appear, so
+            // the map is never asked for these names.
+            if self.vars.len() <= i {
+                self.vars.reserve(i + 1 - self.vars.len());
+                for k in self.vars.len()..=i {
+                    self.vars.push(format!("x[{k}]"));
+                }
             }
         }
         Ok(Item {
