@@ -5,9 +5,13 @@
 //!
 //! Run: `cargo bench --bench encode` (release; a few seconds).
 
-use riskstl::milp::clock::Clock;
-use riskstl::milp::encode::{paper_first_step, DisjunctionEncoding};
+#[path = "../tests/milp_support/mod.rs"]
+mod milp_support;
+
+use milp_support::paper::paper_first_step;
+use riskstl::milp::encode::DisjunctionEncoding;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver};
+use std::time::Instant;
 
 fn main() {
     let root_only = BranchAndBound::new(BnbSettings {
@@ -36,7 +40,7 @@ fn main() {
                 .solve(p, None)
                 .map(|s| s.best_bound)
                 .unwrap_or(f64::NAN);
-            let c = Clock::start();
+            let c = Instant::now();
             let sol = match full.solve(p, None) {
                 Ok(s) => s,
                 Err(e) => {
@@ -44,7 +48,7 @@ fn main() {
                     continue;
                 }
             };
-            let secs = c.seconds();
+            let secs = c.elapsed().as_secs_f64();
             // Warm start from the optimal plan, re-solved.
             let warm = sol
                 .x
@@ -52,9 +56,9 @@ fn main() {
                 .and_then(|x| m.warm_start(&m.states(x), &m.inputs(x)));
             let (wsecs, wnodes) = match &warm {
                 Some(w) => {
-                    let c = Clock::start();
+                    let c = Instant::now();
                     let s = full.solve(p, Some(w)).ok();
-                    (c.seconds(), s.map_or(0, |s| s.nodes))
+                    (c.elapsed().as_secs_f64(), s.map_or(0, |s| s.nodes))
                 }
                 None => (f64::NAN, 0),
             };

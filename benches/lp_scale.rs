@@ -18,12 +18,12 @@
 //! * `LP_SCALE_TIME_LIMIT=S`: our time limit per solve (default 300 s);
 //! * `LP_SCALE_REPEATS=N`: solves per problem, best time kept (default 1).
 
-use riskstl::milp::clock::Clock;
 use riskstl::milp::mps::write_mps;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver};
 use riskstl::scenario::Scenario;
 use riskstl::sim::{step_problem, ControllerKind};
 use std::fmt::Write as _;
+use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -222,7 +222,7 @@ fn main() {
         let mut last = None;
         for _ in 0..repeats.max(1) {
             let cpu0 = cpu_seconds();
-            let c = Clock::start();
+            let c = Instant::now();
             let sol = match solver.solve(p, None) {
                 Ok(s) => s,
                 Err(e) => {
@@ -230,7 +230,7 @@ fn main() {
                     break;
                 }
             };
-            let wall = c.seconds();
+            let wall = c.elapsed().as_secs_f64();
             best = best.min(wall);
             best_cpu = best_cpu.min(match (cpu0, cpu_seconds()) {
                 (Some(a), Some(b)) => b - a,

@@ -12,12 +12,16 @@
 //! relaxation engines). `scripts/bench-paper-steps.sh` compares with HiGHS and Gurobi on
 //! the scenario preset's MPC steps.
 
-use riskstl::milp::clock::Clock;
-use riskstl::milp::encode::{paper_first_step, DisjunctionEncoding};
+#[path = "../tests/milp_support/mod.rs"]
+mod milp_support;
+
+use milp_support::paper::paper_first_step;
+use milp_support::synthetic::avoid_reach;
+use riskstl::milp::encode::DisjunctionEncoding;
 use riskstl::milp::mps::write_mps;
-use riskstl::milp::synthetic::avoid_reach;
 use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpProblem, MilpSolver};
 use std::fmt::Write as _;
+use std::time::Instant;
 
 fn main() {
     let out = std::path::Path::new("target/milp-bench");
@@ -59,9 +63,9 @@ fn main() {
         let mut last = None;
         let repeats = if p.n_integer() > 150 { 1 } else { 3 };
         for _ in 0..repeats {
-            let c = Clock::start();
+            let c = Instant::now();
             let sol = solver.solve(p, None).expect("valid benchmark problem");
-            best = best.min(c.seconds());
+            best = best.min(c.elapsed().as_secs_f64());
             last = Some(sol);
         }
         let Some(sol) = last else { continue };
@@ -79,13 +83,13 @@ fn main() {
         );
         if let Some(x) = &sol.x {
             // how much of the search is proof: restart from the optimum as warm start
-            let c = Clock::start();
+            let c = Instant::now();
             let warm = solver.solve(p, Some(x)).expect("valid benchmark problem");
             println!(
                 "  {name} from optimal start: nodes {} lps {} {:.4} s",
                 warm.nodes,
                 warm.lp_count,
-                c.seconds()
+                c.elapsed().as_secs_f64()
             );
         }
         let sep = if i == 0 { "" } else { "," };
@@ -222,7 +226,7 @@ fn ablation(p: &MilpProblem) {
         ),
     ];
     for (name, s) in variants {
-        let c = Clock::start();
+        let c = Instant::now();
         let sol = BranchAndBound::new(s).solve(p, None).expect("valid");
         println!(
             "  {}: {name:<24} {:?} obj {:?} bound {:.4} nodes {} lps {} {:.3} s",
@@ -232,46 +236,48 @@ fn ablation(p: &MilpProblem) {
             sol.best_bound,
             sol.nodes,
             sol.lp_count,
-            c.seconds()
+            c.elapsed().as_secs_f64()
         );
     }
 }
 
-/// Time of one root relaxation under a few Clarabel tunings.
+/// Time of the root relaxation (a root-only solve: presolve, propagation, one LP and the
+/// root heuristics) with each relaxation engine and, for Clarabel, a tighter tolerance.
 fn lp_timing(p: &MilpProblem) {
-    use riskstl::milp::relax::{solve_relaxation, LpOutcome, LpTuning};
-    let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
-    let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
-    let base = LpTuning::default();
-    for (name, t) in [
-        ("default", base),
+    let root = BnbSettings {
+        node_limit: 1,
+        ..BnbSettings::default()
+    };
+    for (name, s) in [
+        ("dual simplex", root.clone()),
         (
-            "tol 1e-6",
-            LpTuning {
-                tol_gap: 1e-6,
-                tol_feas: 1e-6,
-                ..base
+            "clarabel",
+            BnbSettings {
+                lp_engine: LpEngine::Clarabel,
+                ..root.clone()
             },
         ),
         (
-            "no equilibration",
-            LpTuning {
-                equilibrate: false,
-                ..base
+            "clarabel tol 1e-6",
+            BnbSettings {
+                lp_engine: LpEngine::Clarabel,
+                lp_tol: 1e-6,
+                ..root.clone()
             },
         ),
     ] {
-        let c = Clock::start();
+        let solver = BranchAndBound::new(s);
+        let c = Instant::now();
         let mut bound = f64::NAN;
         for _ in 0..30 {
-            if let LpOutcome::Optimal { bound: b, .. } = solve_relaxation(p, &lo, &hi, &t) {
-                bound = b;
+            if let Ok(sol) = solver.solve(p, None) {
+                bound = sol.best_bound;
             }
         }
         println!(
-            "  {} root LP {name:<18} {:.3} ms  bound {bound:.6}",
+            "  {} root {name:<18} {:.3} ms  bound {bound:.6}",
             p.name,
-            c.millis() / 30.0
+            (c.elapsed().as_secs_f64() * 1000.0) / 30.0
         );
     }
 }

@@ -147,3 +147,24 @@ fn the_scanner_sees_uses_paths_and_skips_comments() {
         ]
     );
 }
+
+#[test]
+fn solver_internals_and_fixtures_are_not_public_api() {
+    // issue 14: the branch and bound's internals are crate-private, and the benchmark
+    // fixtures (synthetic MILP, the paper's first step) live in tests/milp_support
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let milp = std::fs::read_to_string(root.join("src/milp/mod.rs")).expect("milp/mod.rs");
+    let declared = |vis: &str, m: &str| milp.lines().any(|l| l.trim() == format!("{vis}mod {m};"));
+    for m in ["clock", "conic", "presolve", "propagate", "simplex"] {
+        assert!(declared("pub(crate) ", m), "milp::{m} must be pub(crate)");
+    }
+    for m in ["synthetic", "relax"] {
+        assert!(
+            !declared("pub ", m) && !declared("pub(crate) ", m) && !declared("", m),
+            "milp::{m} must not exist in the library"
+        );
+    }
+    assert!(!root.join("src/milp/encode/paper.rs").exists());
+    assert!(root.join("tests/milp_support/synthetic.rs").is_file());
+    assert!(root.join("tests/milp_support/paper.rs").is_file());
+}

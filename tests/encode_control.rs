@@ -1,11 +1,12 @@
 //! Hand-checked control problems, bound errors, infeasible specifications, structure.
 
 mod encode_support;
+mod milp_support;
 
 use encode_support::{integrator, pred1, root_bound, solve_milp, Outcome};
+use milp_support::paper::paper_first_step;
 use riskstl::milp::encode::{
-    encode, paper_first_step, DisjunctionEncoding, EncodeMode, EncodeSettings, GoalCost,
-    HorizonProblem, StlCost,
+    encode, DisjunctionEncoding, EncodeMode, EncodeSettings, GoalCost, HorizonProblem, StlCost,
 };
 use riskstl::milp::{BranchAndBound, MilpError, MilpSolver, SolveStatus, VarKind};
 use riskstl::stl::{Formula, Interval};

@@ -1,7 +1,9 @@
 //! MPS reading (hand-written file), writing and round trips, and error lines.
 
+mod milp_support;
+
+use milp_support::synthetic::avoid_reach;
 use riskstl::milp::mps::{read_mps, write_mps};
-use riskstl::milp::synthetic::avoid_reach;
 use riskstl::milp::{
     BranchAndBound, MilpError, MilpProblem, MilpSolver, ObjectiveSense, SolveStatus, VarKind,
 };

@@ -1,8 +1,10 @@
 //! Our branch and bound against a second solver's optimum (HiGHS 1.16, recorded in
 //! tests/fixtures/mps/README.md) on the synthetic STL-like avoid/reach MILP.
 
+mod milp_support;
+
+use milp_support::synthetic::avoid_reach;
 use riskstl::milp::mps::{read_mps, write_mps};
-use riskstl::milp::synthetic::avoid_reach;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
 
 const FIXTURE: &str = "tests/fixtures/mps/avoid_reach_1x16.mps";

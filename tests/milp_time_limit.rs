@@ -5,9 +5,11 @@
 //! (strong branching and heuristics solve their LPs under the same deadline). Runs
 //! natively and under wasm-bindgen-test in Node (`scripts/test-web`).
 
+mod milp_support;
+
+use milp_support::synthetic::avoid_reach;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
-use riskstl::milp::synthetic::avoid_reach;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver, SolveStatus};
 
 #[cfg(not(target_arch = "wasm32"))]

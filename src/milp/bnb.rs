@@ -8,16 +8,16 @@
 //!
 //! Pipeline of one solve:
 //! 1. normalise (merge duplicate coefficients) and presolve at the root
-//!    ([`super::presolve`]: implied bounds, big-M coefficient tightening);
+//!    (`src/milp/presolve.rs`: implied bounds, big-M coefficient tightening);
 //! 2. best-bound search with depth-first plunging: after a node is branched, one child
 //!    is processed at once, the other goes to a priority queue ordered by bound;
-//! 3. at each node: row-activity propagation ([`super::propagate`]) from the parent's
+//! 3. at each node: row-activity propagation (`src/milp/propagate.rs`) from the parent's
 //!    propagated box (a worklist over the rows of the changed bounds), then the
 //!    relaxation over the propagated box. With [`LpEngine::Simplex`] (the default for
 //!    linear objectives) it is re-optimised by the bounded dual simplex
-//!    ([`super::simplex`]) from the parent's optimal basis, stopping early once its bound
+//!    (`src/milp/simplex.rs`, internal) from the parent's optimal basis, stopping early once its bound
 //!    reaches the cutoff; a relaxation the simplex cannot conclude goes to Clarabel
-//!    ([`super::relax`], which also tightens big-M coefficients over the node box), as
+//!    (`src/milp/conic.rs`, internal, which also tightens big-M coefficients over the node box), as
 //!    do all relaxations of quadratic objectives and of [`LpEngine::Clarabel`];
 //! 4. branching by pseudo-costs (gain per unit of rounding, product score), with strong
 //!    branching on candidates whose pseudo-costs are not yet reliable (their child
@@ -30,7 +30,7 @@
 //!
 //! An unbounded root relaxation is resolved by a feasibility search (zero objective):
 //! feasible means [`SolveStatus::Unbounded`], otherwise [`SolveStatus::Infeasible`]. A
-//! relaxation that fails twice (second try with [`super::relax::LpTuning::fallback`]) is
+//! relaxation that fails twice (second try with Clarabel's fallback tuning) is
 //! branched on without LP information; a fully fixed node that fails is "lost" and ends the
 //! solve as [`SolveStatus::NumericalTrouble`] unless the incumbent beats its bound.
 //!
@@ -67,7 +67,7 @@ pub enum SolveStatus {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum LpEngine {
-    /// Our dual simplex ([`super::simplex`]), warm-started from the parent's basis, with
+    /// Our dual simplex (`src/milp/simplex.rs`, internal), warm-started from the parent's basis, with
     /// Clarabel as the fallback when it cannot conclude; Clarabel alone for quadratic
     /// objectives.
     #[default]

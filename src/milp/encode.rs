@@ -31,9 +31,6 @@ mod builder;
 mod cost;
 mod hull;
 mod logic;
-mod paper;
-
-pub use paper::{paper_first_step, paper_formula, paper_system, PAPER_HORIZON};
 
 use super::model::{MilpError, MilpProblem, FEAS_TOL};
 use crate::stl::Formula;

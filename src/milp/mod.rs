@@ -1,16 +1,20 @@
 //! Mixed-integer linear programs: a solver-neutral model, the STL encoding, our branch
 //! and bound (own dual simplex, Clarabel for QPs and as fallback), and MPS import/export.
+//!
+//! The public API is the model ([`MilpProblem`]), the encoder ([`encode`]), the solver
+//! ([`BranchAndBound`] behind [`MilpSolver`]) and MPS I/O ([`mps`]). The solver's
+//! internals — presolve, bound propagation, the dual simplex, the Clarabel relaxation
+//! (`conic`) and the wall clock — are crate-private (no public API).
 
 pub mod bnb;
-pub mod clock;
+pub(crate) mod clock;
+pub(crate) mod conic;
 pub mod encode;
 pub mod model;
 pub mod mps;
-pub mod presolve;
-pub mod propagate;
-pub mod relax;
-pub mod simplex;
-pub mod synthetic;
+pub(crate) mod presolve;
+pub(crate) mod propagate;
+pub(crate) mod simplex;
 
 pub use bnb::{BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus};
 pub use model::{

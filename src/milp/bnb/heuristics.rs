@@ -9,8 +9,8 @@
 //! (rounded), propagates, and re-solves, until the point is integral, the LP is
 //! infeasible, or its bound reaches the incumbent.
 
+use super::super::conic::LpOutcome;
 use super::super::propagate::propagate;
-use super::super::relax::LpOutcome;
 use super::search::Search;
 use crate::milp::cmp_f64;
 

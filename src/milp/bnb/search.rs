@@ -1,10 +1,10 @@
 //! The tree search: node queue, processing of one node, limits and the final status.
 
 use super::super::clock::{Clock, Deadline};
+use super::super::conic::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
-use super::super::relax::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::pseudocost::PseudoCosts;
 use super::strong::ChildEval;

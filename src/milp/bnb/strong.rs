@@ -8,7 +8,7 @@
 //! pruned (a candidate with one pruned child is taken at once: the node then has a single
 //! child), and the solved children keep their relaxation so it is not solved again.
 
-use super::super::relax::LpOutcome;
+use super::super::conic::LpOutcome;
 use super::super::simplex::WarmStart;
 use super::search::{Node, NodeBox, Search};
 use crate::milp::cmp_f64;

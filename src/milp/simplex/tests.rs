@@ -1,7 +1,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
-use crate::milp::relax::{solve_relaxation, LpOutcome, LpTuning};
+use crate::milp::conic::{solve_relaxation, LpOutcome, LpTuning};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

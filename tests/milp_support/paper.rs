@@ -11,20 +11,20 @@
 //! the paper. Cost: `Σ|u|_1 + |x1(15) - 2| + |y1(15)|`.
 //!
 //! With `tightened_margins`, every predicate carries a stand-in for the DR-VaR margin of
-//! Lemma 2, `Δ(δ) ‖Σ^{1/2} L_{t-1}^T a‖₂` with `Δ(δ) = sqrt((1-δ)/δ)`, for a disturbance of
+//! Lemma 1, `Δ(δ) ‖Σ^{1/2} L_{t-1}^T a‖₂` with `Δ(δ) = sqrt((1-δ)/δ)`, for a disturbance of
 //! variance 0.005 per 0.2 s step on each velocity (so a position's prediction variance is
 //! `0.005 dt² Σ_{m<k} m²` after `k` steps), saturated after 1 s (k = 5) as in the paper;
 //! `δ = 0.1` for the obstacle, `δ = 0.5` for the goal and the formation. The risk
 //! module's tightening gives the margins used in the real closed loop; this copy only
 //! makes the benchmark self-contained.
 
-use super::{
+use nalgebra::DMatrix;
+use riskstl::milp::encode::{
     encode, DisjunctionEncoding, EncodeSettings, GoalCost, HorizonProblem, StlCost, StlMilp,
 };
-use crate::milp::model::MilpError;
-use crate::stl::{Formula, Interval, Predicate};
-use crate::system::LinearSystem;
-use nalgebra::DMatrix;
+use riskstl::milp::MilpError;
+use riskstl::stl::{Formula, Interval, Predicate};
+use riskstl::system::LinearSystem;
 
 /// Horizon of the paper's problem in steps (3 s at 0.2 s).
 pub const PAPER_HORIZON: usize = 15;

@@ -1,5 +1,5 @@
 //! A synthetic STL-like MILP for benchmarks and tests (not the paper's encoder; see
-//! `milp::encode` for that).
+//! `riskstl::milp::encode` and [`super::paper`] for that).
 //!
 //! `agents` planar double integrators (`p_{k+1} = p_k + dt v_k + dt^2/2 u_k`,
 //! `v_{k+1} = v_k + dt u_k`, `|u| <= 2`, `|v| <= 5`, `|p| <= 10`) over `steps` knots with
@@ -11,7 +11,7 @@
 //! `sum |u|` (split into `t >= ±u`) plus the 1-norm distance of the final position to the
 //! goal's centre, the structure of the paper's MPC step (Sec. "Case study").
 
-use super::model::MilpProblem;
+use riskstl::milp::MilpProblem;
 
 const DT: f64 = 0.2;
 const BIG_M: f64 = 100.0;
