@@ -204,6 +204,13 @@ fn ablation(p: &MilpProblem) {
             },
         ),
         (
+            "no pump",
+            BnbSettings {
+                pump_rounds: 0,
+                ..base.clone()
+            },
+        ),
+        (
             "propagation 1 pass",
             BnbSettings {
                 propagation_passes: 1,

@@ -284,6 +284,7 @@ fn random_milps_match_with_a_start_and_without_heuristics() {
         propagation_passes: 0,
         strong_candidates: 0,
         dive_lps: 0,
+        pump_rounds: 0,
         ..tight_settings()
     });
     let full = BranchAndBound::new(tight_settings());

@@ -53,7 +53,8 @@ fn paper_step_solves_are_pinned() {
             }
         }
     }
-    // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10) and the
-    // encoder's FEAS_TOL big-M room (issue 11), which change the step problems.
-    assert_eq!(h, 5424705506082368805);
+    // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10), the
+    // encoder's FEAS_TOL big-M room (issue 11), which change the step problems, and the
+    // root feasibility pump with propagation rounding (issue 10), which changes the search.
+    assert_eq!(h, 13875669410906689994);
 }

@@ -101,6 +101,9 @@ pub struct BnbSettings {
     pub heuristic_frequency: usize,
     /// Maximum LPs of one dive (0 disables diving).
     pub dive_lps: usize,
+    /// Maximum rounds (LPs) of the root feasibility pump, run when the root heuristics
+    /// found no point (0 disables it).
+    pub pump_rounds: usize,
     /// Strong-branching evaluations per node (0: pure pseudo-cost branching).
     pub strong_candidates: usize,
     /// Pseudo-cost observations per direction after which a variable is no longer
@@ -127,6 +130,7 @@ impl Default for BnbSettings {
             propagation_passes: 5,
             heuristic_frequency: 0,
             dive_lps: 20,
+            pump_rounds: 30,
             strong_candidates: 4,
             reliability: 1,
             lp_max_iter: 100,

@@ -260,6 +260,17 @@ impl DualSimplex {
         self.deadline = deadline;
     }
 
+    /// Replace the structural costs by `c` (one entry per column; missing entries are 0)
+    /// and drop the objective offset. The basis is kept: the next solve starts from it,
+    /// re-deriving the reduced costs (a primal heuristic re-optimises a new objective
+    /// over the same rows this way).
+    pub fn set_objective(&mut self, c: &[f64]) {
+        for j in 0..self.n {
+            self.cost[j] = c.get(j).copied().unwrap_or(0.0);
+        }
+        self.offset = 0.0;
+    }
+
     /// The all-logical basis.
     pub fn slack_basis(&self) -> Basis {
         let mut status = vec![ColStatus::Lower; self.n];

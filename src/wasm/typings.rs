@@ -162,6 +162,7 @@ export interface BnbSettings {
   propagation_passes?: number;
   heuristic_frequency?: number;
   dive_lps?: number;
+  pump_rounds?: number;
   strong_candidates?: number;
   reliability?: number;
   lp_max_iter?: number;

@@ -185,7 +185,7 @@ pub(super) struct Search<'a> {
     /// The root relaxation was unbounded.
     unbounded: bool,
     /// The warm-started dual simplex (linear objectives, [`LpEngine::Simplex`]).
-    simplex: Option<DualSimplex>,
+    pub(super) simplex: Option<DualSimplex>,
     /// Relaxations the simplex handed to Clarabel.
     pub(super) simplex_failures: usize,
     /// Simplex pivots so far.
@@ -198,7 +198,7 @@ pub(super) struct Search<'a> {
     pub(super) current_box: Option<NodeBox>,
     /// Box of the last [`Search::propagate_node`] call.
     pub(super) last_box: Option<NodeBox>,
-    colrows: ColumnRows,
+    pub(super) colrows: ColumnRows,
     /// Per integer position: (down-locks, up-locks), the rows that moving the variable
     /// down (up) can violate.
     pub(super) locks: Vec<(u32, u32)>,
@@ -620,12 +620,17 @@ impl<'a> Search<'a> {
             }
             return Vec::new();
         }
-        if !self.offer(&x) {
-            self.lock_round(&x);
+        if !self.offer(&x) && !self.lock_round(&x) && self.incumbent.is_none() && node.depth > 0 {
+            // No point yet: round with propagation and complete the continuous part
+            // (one LP when the rounding met no conflict).
+            let (r, clean) = self.propagation_round(&x, lo, hi);
+            if clean {
+                self.fix_and_solve(&r, lo, hi);
+            }
         }
         let freq = self.s.heuristic_frequency;
         if node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)) {
-            self.heuristics(&x, lo, hi);
+            self.heuristics(&x, lo, hi, node.depth == 0);
             if bound >= self.cutoff() {
                 return Vec::new();
             }
