@@ -11,8 +11,10 @@
 //! number of runs (beyond 8 bytes per run, see `riskstl::sim::aggregate`); `figure.svg`
 //! draws the first `FIGURE_RUNS` runs of each type.
 use crate::args::ExperimentArgs;
-use crate::cmd_scenario::{load, scenario_error};
-use crate::output::{json_pretty, print_json, text, OutputSet};
+use crate::cmd_scenario::{load_run, scenario_error};
+use crate::output::{
+    commit_with_figure, json_pretty, or_abandon, print_json, stream_one, OutputSet,
+};
 use crate::progress::Progress;
 use crate::CliError;
 use riskstl::plot::experiment_svg;
@@ -29,19 +31,12 @@ pub const RESULT_FILES: [&str; 3] = ["results.json", "runs.json", "figure.svg"];
 
 /// `experiment ...`
 pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
-    let mut scenario = load(&args.scenario)?;
-    if let Some(r) = args.run.runs {
-        scenario.runs =
-            usize::try_from(r).map_err(|_| CliError::user(format!("--runs {r}: too many")))?;
-    }
-    if let Some(s) = args.run.seed {
-        scenario.seed = s;
-    }
+    let scenario = load_run(&args.scenario, &args.run)?;
     let prepared = scenario.prepare().map_err(scenario_error)?;
     if let Some(spec) = args.run.shard {
         return run_shard(args, &scenario, &prepared, spec);
     }
-    let out = match &args.output.out {
+    let mut out = match &args.output.out {
         Some(dir) => Some(OutputSet::prepare(dir, &RESULT_FILES)?),
         None => None,
     };
@@ -85,32 +80,14 @@ pub fn run(args: &ExperimentArgs) -> Result<(), CliError> {
         (Err(e), _) => Err(e.to_string()),
         (_, Err(e)) => Err(unchanged(&e)),
     };
-    let (results, runs_writer) = match finished {
-        Ok(r) => r,
-        Err(e) => {
-            if let Some(set) = out {
-                set.abandon();
-            }
-            return Err(CliError::user(e));
-        }
-    };
+    let (results, runs_writer) = or_abandon(finished, &mut out)?;
     let summary = results.summary();
-    let written = match out {
-        None => Vec::new(),
-        Some(set) => {
-            let svg = match experiment_svg(&prepared, &results) {
-                Ok(svg) => svg,
-                Err(e) => {
-                    set.abandon();
-                    return Err(CliError::user(e.to_string()));
-                }
-            };
-            set.commit_streamed(
-                vec![Some(json_pretty(&summary)), None, Some(text(&svg))],
-                runs_writer.into_iter().collect(),
-            )?
-        }
-    };
+    let written = commit_with_figure(
+        out,
+        || experiment_svg(&prepared, &results),
+        vec![Some(json_pretty(&summary)), None],
+        runs_writer.into_iter().collect(),
+    )?;
     if args.output.table {
         eprint!("{}", table(&results));
     }
@@ -157,53 +134,34 @@ fn run_shard(
             "--shard {spec}: needs --out DIR for the shard file"
         )));
     };
-    // The set's names are 'static; one name per process.
-    let name: &'static str = Box::leak(shard_file_name(spec).into_boxed_str());
-    let set = OutputSet::prepare(dir, &[name])?;
     let value = serde_json::to_value(scenario).map_err(|e| CliError::user(e.to_string()))?;
     let p = &prepared.problem;
     let header = ShardHeader::new(p, value, scenario.runs, spec, FIGURE_RUNS);
     let range = header.runs_range();
-    let io = |e: std::io::Error| CliError::user(format!("cannot write {name}: {e}"));
-    let mut writer = match set
-        .stream(name)
-        .and_then(|w| ShardWriter::new(w, header).map_err(io))
-    {
-        Ok(w) => w,
-        Err(e) => {
-            set.abandon();
-            return Err(e);
-        }
-    };
-    let bar = Progress::bar(2 * range.len() as u64, "runs", args.output.quiet);
-    let started = Instant::now();
-    let mc = MonteCarlo::new(p.clone());
-    let ran = mc.experiment_streaming(
-        range.clone(),
-        0,
-        &mut |r| {
-            writer
-                .push(p, r)
-                .map_err(|e| SimError::Output(e.to_string()))
-        },
-        &mut |done| {
-            bar.set(done as u64);
-            true
-        },
-    );
-    let wall = started.elapsed().as_secs_f64();
-    bar.finish();
-    let finished = match ran {
-        Ok(_) => writer.finish().map_err(io),
-        Err(e) => Err(CliError::user(e.to_string())),
-    };
-    let written = match finished {
-        Ok(w) => set.commit_streamed(vec![None], vec![w])?,
-        Err(e) => {
-            set.abandon();
-            return Err(e);
-        }
-    };
+    let mut wall = 0.0;
+    let written = stream_one(dir, &shard_file_name(spec), |w, io| {
+        let mut writer = ShardWriter::new(w, header).map_err(io)?;
+        let bar = Progress::bar(2 * range.len() as u64, "runs", args.output.quiet);
+        let started = Instant::now();
+        let mc = MonteCarlo::new(p.clone());
+        let ran = mc.experiment_streaming(
+            range.clone(),
+            0,
+            &mut |r| {
+                writer
+                    .push(p, r)
+                    .map_err(|e| SimError::Output(e.to_string()))
+            },
+            &mut |done| {
+                bar.set(done as u64);
+                true
+            },
+        );
+        wall = started.elapsed().as_secs_f64();
+        bar.finish();
+        ran.map_err(|e| CliError::user(e.to_string()))?;
+        writer.finish().map_err(io)
+    })?;
     let report = serde_json::json!({
         "shard": spec.to_string(),
         "run_range": [range.start, range.end],

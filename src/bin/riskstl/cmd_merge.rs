@@ -9,7 +9,7 @@
 use crate::args::MergeArgs;
 use crate::cmd_experiment::{print_report, table};
 use crate::cmd_scenario::scenario_error;
-use crate::output::{json_pretty, text, OutputSet};
+use crate::output::{commit_with_figure, json_pretty, or_abandon, OutputSet};
 use crate::CliError;
 use riskstl::plot::experiment_svg;
 use riskstl::scenario::Scenario;
@@ -41,33 +41,18 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
         ))
     })?;
     let prepared = scenario.prepare().map_err(scenario_error)?;
-    let out = match &args.out {
+    let mut out = match &args.out {
         Some(dir) => Some(OutputSet::prepare(dir, &MERGE_FILES)?),
         None => None,
     };
-    let results = match merge(&prepared.problem, shards) {
-        Ok(r) => r,
-        Err(e) => {
-            if let Some(set) = out {
-                set.abandon();
-            }
-            return Err(user(e));
-        }
-    };
+    let results = or_abandon(merge(&prepared.problem, shards), &mut out)?;
     let summary = results.summary();
-    let written = match out {
-        None => Vec::new(),
-        Some(set) => {
-            let svg = match experiment_svg(&prepared, &results) {
-                Ok(svg) => svg,
-                Err(e) => {
-                    set.abandon();
-                    return Err(CliError::user(e.to_string()));
-                }
-            };
-            set.commit(vec![json_pretty(&summary), text(&svg)])?
-        }
-    };
+    let written = commit_with_figure(
+        out,
+        || experiment_svg(&prepared, &results),
+        vec![Some(json_pretty(&summary))],
+        Vec::new(),
+    )?;
     if args.table {
         eprint!("{}", table(&results));
     }

@@ -1,6 +1,6 @@
 //! `riskstl scenario list | show [NAME] | check FILE|NAME`, and how every command reads a
 //! scenario argument (a preset name or a file).
-use crate::args::ScenarioCommand;
+use crate::args::{RunArgs, ScenarioCommand};
 use crate::output::print_json;
 use crate::CliError;
 use riskstl::scenario::{definition_deltas, preset, Scenario, ScenarioError, PRESETS};
@@ -34,6 +34,19 @@ pub fn load(name_or_path: &Path) -> Result<Scenario, CliError> {
             code,
         }
     })
+}
+
+/// [`load`] the scenario argument with the runs and seed given on the command line.
+pub fn load_run(name_or_path: &Path, run: &RunArgs) -> Result<Scenario, CliError> {
+    let mut scenario = load(name_or_path)?;
+    if let Some(r) = run.runs {
+        scenario.runs =
+            usize::try_from(r).map_err(|_| CliError::user(format!("--runs {r}: too many")))?;
+    }
+    if let Some(s) = run.seed {
+        scenario.seed = s;
+    }
+    Ok(scenario)
 }
 
 /// `scenario ...`

@@ -3,8 +3,8 @@
 //! ([`riskstl::sim::run_sweep`]). stdout gets sweep.json; `--out DIR` (checked before the
 //! first run) gets sweep.json and sweep.svg as one set.
 use crate::args::SweepArgs;
-use crate::cmd_scenario::{load, scenario_error};
-use crate::output::{json_pretty, print_json, text, OutputSet};
+use crate::cmd_scenario::{load_run, scenario_error};
+use crate::output::{commit_with_figure, json_pretty, or_abandon, print_json, OutputSet};
 use crate::progress::Progress;
 use crate::CliError;
 use riskstl::plot::sweep_svg;
@@ -15,14 +15,7 @@ pub const SWEEP_FILES: [&str; 2] = ["sweep.json", "sweep.svg"];
 
 /// `sweep ...`
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
-    let mut scenario = load(&args.scenario)?;
-    if let Some(r) = args.run.runs {
-        scenario.runs =
-            usize::try_from(r).map_err(|_| CliError::user(format!("--runs {r}: too many")))?;
-    }
-    if let Some(s) = args.run.seed {
-        scenario.seed = s;
-    }
+    let scenario = load_run(&args.scenario, &args.run)?;
     let prepared = scenario.prepare().map_err(scenario_error)?;
     if !riskstl::sim::sweep::is_sweepable(&prepared.problem, &args.definition) {
         let known: Vec<&str> = prepared
@@ -51,7 +44,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::user(format!("--deltas {d}: {}", scenario_error(e).message)))?;
         problems.push(p.problem);
     }
-    let out = match &args.out {
+    let mut out = match &args.out {
         Some(dir) => Some(OutputSet::prepare(dir, &SWEEP_FILES)?),
         None => None,
     };
@@ -75,26 +68,16 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         },
     );
     bar.finish();
-    let sweep = match result {
-        Ok(s) => s,
-        Err(e) => {
-            if let Some(set) = out {
-                set.abandon();
-            }
-            return Err(CliError::user(e.to_string()));
-        }
-    };
+    let sweep = or_abandon(result, &mut out)?;
     let mut report = serde_json::to_value(&sweep).map_err(|e| CliError::user(e.to_string()))?;
     report["scenario"] = scenario.name.clone().into();
-    if let Some(set) = out {
-        let svg = match sweep_svg(&sweep, 1000) {
-            Ok(svg) => svg,
-            Err(e) => {
-                set.abandon();
-                return Err(CliError::user(e.to_string()));
-            }
-        };
-        let written = set.commit(vec![json_pretty(&report), text(&svg)])?;
+    let written = commit_with_figure(
+        out,
+        || sweep_svg(&sweep, 1000),
+        vec![Some(json_pretty(&report))],
+        Vec::new(),
+    )?;
+    if !written.is_empty() {
         report["written"] = written
             .iter()
             .map(|p| p.display().to_string())

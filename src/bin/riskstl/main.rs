@@ -39,6 +39,12 @@ impl CliError {
     }
 }
 
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
 impl From<riskstl::Error> for CliError {
     fn from(e: riskstl::Error) -> Self {
         CliError::user(e.to_string())

@@ -131,13 +131,15 @@ impl OutputSet {
         }
     }
 
-    /// Write every file (one `Render` per name, in order) and replace the old set.
-    pub fn commit(self, renders: Vec<Render<'_>>) -> Result<Vec<PathBuf>, CliError> {
-        self.commit_streamed(renders.into_iter().map(Some).collect(), Vec::new())
+    /// Give up with `e`: [`OutputSet::abandon`] the set and return `e` as a user error.
+    pub fn fail<T>(self, e: impl std::fmt::Display) -> Result<T, CliError> {
+        self.abandon();
+        Err(CliError::user(e.to_string()))
     }
 
-    /// [`OutputSet::commit`] where a `None` render is a file already written through
-    /// [`OutputSet::stream`]: its writer is one of `streamed`, flushed to disk here.
+    /// Write every file (one `Render` per name, in order) and replace the old set; a
+    /// `None` render is a file already written through [`OutputSet::stream`]: its writer
+    /// is one of `streamed`, flushed to disk here.
     pub fn commit_streamed(
         self,
         renders: Vec<Option<Render<'_>>>,
@@ -189,6 +191,68 @@ impl OutputSet {
     fn temp_path(&self, name: &str) -> PathBuf {
         self.dir
             .join(format!(".{name}.riskstl-{}.tmp", std::process::id()))
+    }
+}
+
+/// `result`'s value, or its error as a user error after abandoning the set in `out`
+/// (taken, so nothing is written).
+pub fn or_abandon<T, E: std::fmt::Display>(
+    result: Result<T, E>,
+    out: &mut Option<OutputSet>,
+) -> Result<T, CliError> {
+    result.or_else(|e| match out.take() {
+        Some(set) => set.fail(e),
+        None => Err(CliError::user(e.to_string())),
+    })
+}
+
+/// Finish a result set whose last file is a figure: without a set, nothing (no files
+/// written). Otherwise draw `figure` first (a failure abandons the set), then write
+/// `files` (the renders before the figure, `None` for a file written through
+/// [`OutputSet::stream`], one of `streamed`) and the figure, as one set
+/// ([`OutputSet::commit_streamed`]).
+pub fn commit_with_figure<'a, E: std::fmt::Display>(
+    out: Option<OutputSet>,
+    figure: impl FnOnce() -> Result<String, E>,
+    mut files: Vec<Option<Render<'a>>>,
+    streamed: Vec<BufWriter<File>>,
+) -> Result<Vec<PathBuf>, CliError> {
+    let Some(set) = out else {
+        return Ok(Vec::new());
+    };
+    let svg = match figure() {
+        Ok(svg) => svg,
+        Err(e) => return set.fail(e),
+    };
+    files.push(Some(Box::new(move |w| w.write_all(svg.as_bytes()))));
+    set.commit_streamed(files, streamed)
+}
+
+/// Write the one file `name` into `dir` (checked first, as [`OutputSet::prepare`]) as
+/// `write` streams it: `write` gets the temporary file and a way to name a write error,
+/// and returns the file when done; the file is then renamed into place. On an error
+/// nothing is left behind.
+pub fn stream_one(
+    dir: &Path,
+    name: &str,
+    write: impl FnOnce(
+        BufWriter<File>,
+        &dyn Fn(std::io::Error) -> CliError,
+    ) -> Result<BufWriter<File>, CliError>,
+) -> Result<Vec<PathBuf>, CliError> {
+    // The set's names are 'static; one such file per process.
+    let name: &'static str = Box::leak(name.to_string().into_boxed_str());
+    let mut out = Some(OutputSet::prepare(dir, &[name])?);
+    let shown = dir.join(name).display().to_string();
+    let io = move |e: std::io::Error| CliError::user(format!("cannot write {shown}: {e}"));
+    let stream = out.as_ref().map_or_else(
+        || Err(CliError::user("no output set")),
+        |set| set.stream(name),
+    );
+    let file = or_abandon(stream.and_then(|w| write(w, &io)), &mut out)?;
+    match out {
+        Some(set) => set.commit_streamed(vec![None], vec![file]),
+        None => Ok(Vec::new()),
     }
 }
 
