@@ -1,7 +1,10 @@
 //! The δ sweep (`sim::sweep`): the closed-loop cost by hand, common random numbers (the
 //! point at the scenario's own δ is the experiment's tightened controller), and errors.
 use riskstl::scenario::Scenario;
-use riskstl::sim::{closed_loop_cost, run_experiment, run_sweep, ControllerKind, RunResult};
+use riskstl::sim::{
+    closed_loop_cost, run_experiment, run_sweep, run_sweep_streaming, ControllerKind, RunResult,
+    SweepAccumulator,
+};
 
 fn corridor() -> Scenario {
     let text = std::fs::read_to_string(concat!(
@@ -114,4 +117,59 @@ fn unknown_definition_names_the_risk_bounded_ones() {
         msg.contains("'nope'") && msg.contains("avoid") && msg.contains("goal"),
         "{msg}"
     );
+}
+
+#[test]
+fn a_sweep_split_into_run_ranges_folds_back_to_one_pass() {
+    // the shard property at library level: runs 0..2 and 2..5 of every point, handed out
+    // by run_sweep_streaming and folded into one accumulator per point, give run_sweep's
+    // points for runs 0..5
+    let mut s = corridor();
+    s.solver.node_limit = 40;
+    let p = s.prepare().expect("valid").problem;
+    let deltas = [0.05, 0.3];
+    let mut problems = Vec::new();
+    for &d in &deltas {
+        let mut t = s.clone();
+        t.risk_bounds.definitions.insert("avoid".into(), d);
+        problems.push(t.prepare().expect("valid").problem);
+    }
+    let problem_of = || {
+        let mut next = problems.clone().into_iter();
+        move |_: f64| Ok(next.next().expect("a problem per δ"))
+    };
+    let whole =
+        run_sweep(&p, "avoid", &deltas, 5, &mut problem_of(), &mut |_, _| true).expect("sweep");
+    let mut points: Vec<SweepAccumulator> = std::iter::once(&p)
+        .chain(&problems)
+        .zip([None, Some(0.05), Some(0.3)])
+        .map(|(q, d)| SweepAccumulator::new(q, "avoid", d).expect("sweepable"))
+        .collect();
+    let mut seen = Vec::new();
+    for range in [0..2, 2..5] {
+        let part = run_sweep_streaming(
+            &p,
+            "avoid",
+            &deltas,
+            range,
+            &mut problem_of(),
+            &mut |point, r| {
+                seen.push((point, r.run));
+                points[point].push(r);
+                Ok(())
+            },
+            &mut |_, _| true,
+        )
+        .expect("part");
+        assert_eq!(part.runs, if seen.len() == 6 { 2 } else { 3 });
+    }
+    // each part hands out its runs point by point, in index order
+    let want: Vec<(usize, usize)> = [0..2, 2..5]
+        .into_iter()
+        .flat_map(|r| (0..3).flat_map(move |q| r.clone().map(move |i| (q, i))))
+        .collect();
+    assert_eq!(seen, want);
+    assert_eq!(points[0].point(), whole.nominal);
+    assert_eq!(points[1].point(), whole.points[0]);
+    assert_eq!(points[2].point(), whole.points[1]);
 }

@@ -27,6 +27,7 @@ pub mod seed;
 pub mod shard;
 pub mod stats;
 pub mod sweep;
+pub mod sweep_shard;
 pub mod violations;
 
 pub use crate::mpc::ControllerKind;
@@ -39,7 +40,10 @@ pub use report::{
     aggregate, run_experiment, ExperimentResults, MonteCarloReport, ResultsSummary, ViolationStat,
 };
 pub use stats::{wilson, Summary, Z95};
-pub use sweep::{closed_loop_cost, run_sweep, sweep_point, Sweep, SweepPoint};
+pub use sweep::{
+    closed_loop_cost, run_sweep, run_sweep_streaming, sweep_point, Sweep, SweepAccumulator,
+    SweepPoint, SweepRunStats,
+};
 pub use violations::{CheckKind, RiskCheck};
 
 /// Why a simulation, a Monte Carlo batch or an aggregation did not complete.

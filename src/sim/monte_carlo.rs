@@ -78,6 +78,19 @@ impl MonteCarlo {
         batch(&self.problem, &self.first_step, kind, runs, progress)
     }
 
+    /// The runs `runs` of one controller type handed to `each` in index order as they
+    /// are computed (one batch in memory at a time); progress and errors as
+    /// [`run_monte_carlo`], and the first error of `each` stops.
+    pub(crate) fn for_each_run(
+        &self,
+        kind: ControllerKind,
+        runs: Range<usize>,
+        progress: &mut dyn FnMut(usize) -> bool,
+        each: &mut dyn FnMut(RunResult) -> Result<(), SimError>,
+    ) -> Result<usize, SimError> {
+        for_each_run(&self.problem, &self.first_step, kind, runs, progress, each)
+    }
+
     /// Runs `0..runs` of each controller type (nominal first), as [`super::run_experiment`].
     ///
     /// # Errors

@@ -71,7 +71,7 @@ pub struct MonteCarloReport {
 /// Why `runs` cannot be aggregated as runs of `kind` of `p`, if they cannot: each must
 /// be labelled `kind`, appear once, have one record per control step, one entry per
 /// reported definition and one violation flag per checked unit.
-fn check_runs(
+pub(crate) fn check_runs(
     p: &ClosedLoopProblem,
     kind: ControllerKind,
     runs: &[RunResult],

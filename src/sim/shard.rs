@@ -45,7 +45,7 @@ pub const SHARD_VERSION: u32 = 1;
 #[error("{0}")]
 pub struct ShardError(pub String);
 
-fn fail<T>(message: impl Into<String>) -> Result<T, ShardError> {
+pub(crate) fn fail<T>(message: impl Into<String>) -> Result<T, ShardError> {
     Err(ShardError(message.into()))
 }
 
@@ -108,12 +108,15 @@ pub fn scenario_hash(scenario: &serde_json::Value) -> String {
     format!("fnv1a64:{h:016x}")
 }
 
-/// The first line of a shard file.
+/// What the header of every kind of shard file holds first: the format and who wrote
+/// it, the scenario as run and its hash, the seed, N and the shard
+/// ([`ShardHeader::common`], [`super::sweep_shard::SweepShardHeader::common`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ShardHeader {
-    /// [`SHARD_FORMAT`].
+pub struct ShardCommon {
+    /// The kind of file: [`SHARD_FORMAT`] or
+    /// [`super::sweep_shard::SWEEP_SHARD_FORMAT`].
     pub format: String,
-    /// [`SHARD_VERSION`].
+    /// The version of that format.
     pub version: u32,
     /// The riskstl version that wrote it.
     pub riskstl: String,
@@ -124,12 +127,96 @@ pub struct ShardHeader {
     /// The experiment's seed.
     #[serde(with = "super::seed")]
     pub seed: u64,
-    /// Runs per controller type of the whole experiment (N).
+    /// Runs per controller type (per sweep point) of the whole experiment (N).
     pub runs: usize,
     /// `[K, M]`.
     pub shard: [usize; 2],
     /// The run indices `[start, end)` of this shard.
     pub range: [usize; 2],
+}
+
+impl ShardCommon {
+    /// The common header of shard `spec` of `runs` runs with `seed`, whose scenario file
+    /// (as run) is `scenario`, in the file format `format` of version `version`.
+    pub fn new(
+        (format, version): (&str, u32),
+        scenario: serde_json::Value,
+        seed: u64,
+        runs: usize,
+        spec: ShardSpec,
+    ) -> ShardCommon {
+        let range = spec.range(runs);
+        ShardCommon {
+            format: format.to_string(),
+            version,
+            riskstl: env!("CARGO_PKG_VERSION").to_string(),
+            scenario_hash: scenario_hash(&scenario),
+            scenario,
+            seed,
+            runs,
+            shard: [spec.index, spec.count],
+            range: [range.start, range.end],
+        }
+    }
+
+    /// The run indices of the shard.
+    pub fn runs_range(&self) -> Range<usize> {
+        self.range[0]..self.range[1]
+    }
+
+    /// What the header of `name` must get right on its own: written by this riskstl, a
+    /// shard `[K, M]` with `K < M` whose `range` is the one of `runs`, and a scenario
+    /// that matches its hash.
+    pub(crate) fn check(&self, name: &str) -> Result<(), ShardError> {
+        let ours = env!("CARGO_PKG_VERSION");
+        if self.riskstl != ours {
+            return fail(format!(
+                "{name}: written by riskstl {}, this is riskstl {ours}: run every shard and the merge with the same version",
+                self.riskstl
+            ));
+        }
+        let ([k, m], runs, range) = (self.shard, self.runs, self.range);
+        let want = ShardSpec { index: k, count: m }.range(runs);
+        if k >= m || range != [want.start, want.end] {
+            return fail(format!(
+                "{name}: header says shard {k}/{m} of {runs} runs but range {range:?}"
+            ));
+        }
+        if scenario_hash(&self.scenario) != self.scenario_hash {
+            return fail(format!(
+                "{name}: the scenario does not match its hash {}",
+                self.scenario_hash
+            ));
+        }
+        Ok(())
+    }
+
+    /// The fields that must agree between the shards of one run, first in the order they
+    /// are compared ([`check_set`]): seed, N, the scenario (its hash), M.
+    pub(crate) fn set_key(&self, name: &str, more: Vec<(&'static str, String)>) -> SetKey {
+        let mut fields = vec![
+            ("seed", self.seed.to_string()),
+            ("runs", self.runs.to_string()),
+        ];
+        fields.extend(more);
+        // (the scenario includes the seed and N: those are named first)
+        fields.push(("scenario", self.scenario_hash.clone()));
+        fields.push(("shard count", self.shard[1].to_string()));
+        SetKey {
+            name: name.to_string(),
+            shard: self.shard,
+            runs: self.runs,
+            fields,
+        }
+    }
+}
+
+/// The first line of a shard file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardHeader {
+    /// Format, scenario, seed, N and the shard.
+    #[serde(flatten)]
+    pub common: ShardCommon,
     /// Runs below this index carry their trajectory (for the figure).
     pub figure_runs: usize,
     /// Definition names reported per run, in problem order.
@@ -148,17 +235,8 @@ impl ShardHeader {
         spec: ShardSpec,
         figure_runs: usize,
     ) -> ShardHeader {
-        let range = spec.range(runs);
         ShardHeader {
-            format: SHARD_FORMAT.to_string(),
-            version: SHARD_VERSION,
-            riskstl: env!("CARGO_PKG_VERSION").to_string(),
-            scenario_hash: scenario_hash(&scenario),
-            scenario,
-            seed: p.seed,
-            runs,
-            shard: [spec.index, spec.count],
-            range: [range.start, range.end],
+            common: ShardCommon::new((SHARD_FORMAT, SHARD_VERSION), scenario, p.seed, runs, spec),
             figure_runs,
             subformulas: p.subformulas.iter().map(|d| d.name.clone()).collect(),
             checks: p.checks.iter().map(|c| c.units.len()).collect(),
@@ -167,20 +245,20 @@ impl ShardHeader {
 
     /// The run indices of the shard.
     pub fn runs_range(&self) -> Range<usize> {
-        self.range[0]..self.range[1]
+        self.common.runs_range()
     }
 }
 
 /// A robustness value: a number, or `"inf"`, `"-inf"`, `"NaN"`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-enum Real {
+pub(crate) enum Real {
     Finite(f64),
     Special(SpecialReal),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-enum SpecialReal {
+pub(crate) enum SpecialReal {
     #[serde(rename = "inf")]
     Inf,
     #[serde(rename = "-inf")]
@@ -190,7 +268,7 @@ enum SpecialReal {
 }
 
 impl Real {
-    fn of(v: f64) -> Real {
+    pub(crate) fn of(v: f64) -> Real {
         match v {
             v if v.is_finite() => Real::Finite(v),
             v if v.is_nan() => Real::Special(SpecialReal::NaN),
@@ -199,7 +277,7 @@ impl Real {
         }
     }
 
-    fn value(self) -> f64 {
+    pub(crate) fn value(self) -> f64 {
         match self {
             Real::Finite(v) => v,
             Real::Special(SpecialReal::Inf) => f64::INFINITY,
@@ -236,11 +314,11 @@ struct End {
     end: usize,
 }
 
-fn bits(flags: &[bool]) -> String {
+pub(crate) fn bits(flags: &[bool]) -> String {
     flags.iter().map(|&b| if b { '1' } else { '0' }).collect()
 }
 
-fn flags(text: &str) -> Option<Vec<bool>> {
+pub(crate) fn flags(text: &str) -> Option<Vec<bool>> {
     text.chars()
         .map(|c| match c {
             '0' => Some(false),
@@ -250,11 +328,41 @@ fn flags(text: &str) -> Option<Vec<bool>> {
         .collect()
 }
 
+/// A JSON-lines file being written: a header line, run lines, then the end line that
+/// counts them.
+pub(crate) struct JsonLines<W: Write> {
+    w: W,
+    lines: usize,
+}
+
+impl<W: Write> JsonLines<W> {
+    /// Write `header` as the first line of `w`.
+    pub(crate) fn new(mut w: W, header: &impl Serialize) -> std::io::Result<Self> {
+        serde_json::to_writer(&mut w, header)?;
+        w.write_all(b"\n")?;
+        Ok(JsonLines { w, lines: 0 })
+    }
+
+    /// Append one run line.
+    pub(crate) fn line(&mut self, line: &impl Serialize) -> std::io::Result<()> {
+        serde_json::to_writer(&mut self.w, line)?;
+        self.w.write_all(b"\n")?;
+        self.lines += 1;
+        Ok(())
+    }
+
+    /// Write the end line, flush, and return the writer.
+    pub(crate) fn finish(mut self) -> std::io::Result<W> {
+        self.line(&End { end: self.lines })?;
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
 /// Writes a shard file: the header, then the runs as they come, then the end line.
 pub struct ShardWriter<W: Write> {
-    w: W,
+    out: JsonLines<W>,
     header: ShardHeader,
-    lines: usize,
     /// The last (controller, run) written.
     last: Option<(ControllerKind, usize)>,
 }
@@ -264,13 +372,10 @@ impl<W: Write> ShardWriter<W> {
     ///
     /// # Errors
     /// The writer's.
-    pub fn new(mut w: W, header: ShardHeader) -> std::io::Result<Self> {
-        serde_json::to_writer(&mut w, &header)?;
-        w.write_all(b"\n")?;
+    pub fn new(w: W, header: ShardHeader) -> std::io::Result<Self> {
         Ok(ShardWriter {
-            w,
+            out: JsonLines::new(w, &header)?,
             header,
-            lines: 0,
             last: None,
         })
     }
@@ -319,9 +424,7 @@ impl<W: Write> ShardWriter<W> {
             x: stats.solves.iter().map(pair).collect(),
             w: (r.run < self.header.figure_runs).then(|| r.fine_states.clone()),
         };
-        serde_json::to_writer(&mut self.w, &line)?;
-        self.w.write_all(b"\n")?;
-        self.lines += 1;
+        self.out.line(&line)?;
         self.last = Some(expected);
         Ok(())
     }
@@ -330,88 +433,167 @@ impl<W: Write> ShardWriter<W> {
     ///
     /// # Errors
     /// The writer's.
-    pub fn finish(mut self) -> std::io::Result<W> {
-        serde_json::to_writer(&mut self.w, &End { end: self.lines })?;
-        self.w.write_all(b"\n")?;
-        self.w.flush()?;
-        Ok(self.w)
+    pub fn finish(self) -> std::io::Result<W> {
+        self.out.finish()
     }
 }
 
-/// A shard file being read: its name (for messages), header and remaining lines.
-pub struct ShardReader<R: BufRead> {
-    name: String,
-    header: ShardHeader,
-    lines: std::io::Lines<R>,
-    line_no: usize,
+/// The first line of the file `name` as JSON, and the lines after it.
+pub(crate) fn first_line<R: BufRead>(
+    name: &str,
+    reader: R,
+) -> Result<(serde_json::Value, std::io::Lines<R>), ShardError> {
+    let mut lines = reader.lines();
+    let first = match lines.next() {
+        Some(Ok(l)) => l,
+        Some(Err(e)) => return fail(format!("{name}: cannot read: {e}")),
+        None => return fail(format!("{name}: empty, not a shard file")),
+    };
+    let value = serde_json::from_str(&first)
+        .map_err(|e| ShardError(format!("{name}: not a shard file ({e})")))?;
+    Ok((value, lines))
 }
 
-impl<R: BufRead> ShardReader<R> {
-    /// Read and check the header of the shard file `name`.
+/// The header `value` of `name` has the format `format` of version `version`.
+pub(crate) fn check_format(
+    name: &str,
+    value: &serde_json::Value,
+    format: &str,
+    version: u32,
+) -> Result<(), ShardError> {
+    if value.get("format").and_then(|f| f.as_str()) != Some(format) {
+        return fail(format!(
+            "{name}: not a shard file (no \"format\": \"{format}\")"
+        ));
+    }
+    let found = value.get("version").and_then(|v| v.as_u64());
+    if found != Some(u64::from(version)) {
+        return fail(format!(
+            "{name}: shard format version {}, this riskstl reads version {version}",
+            found.map_or("?".to_string(), |v| v.to_string())
+        ));
+    }
+    Ok(())
+}
+
+/// A shard file of either kind, told apart by its `format`.
+pub enum AnyShard<R: BufRead> {
+    /// `experiment --shard` ([`SHARD_FORMAT`]).
+    Experiment(ShardReader<R>),
+    /// `sweep --shard` ([`super::sweep_shard::SWEEP_SHARD_FORMAT`]).
+    Sweep(super::sweep_shard::SweepShardReader<R>),
+}
+
+impl<R: BufRead> AnyShard<R> {
+    /// Read and check the header of the shard file `name`, whichever its kind.
     ///
     /// # Errors
-    /// [`ShardError`] naming the file: not a shard file, another format version or
-    /// riskstl version, a header that does not hold together.
+    /// As [`ShardReader::open`].
     pub fn open(name: &str, reader: R) -> Result<Self, ShardError> {
-        let mut lines = reader.lines();
-        let first = match lines.next() {
-            Some(Ok(l)) => l,
-            Some(Err(e)) => return fail(format!("{name}: cannot read: {e}")),
-            None => return fail(format!("{name}: empty, not a shard file")),
-        };
-        let value: serde_json::Value = serde_json::from_str(&first)
-            .map_err(|e| ShardError(format!("{name}: not a shard file ({e})")))?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(SHARD_FORMAT) {
-            return fail(format!(
-                "{name}: not a shard file (no \"format\": \"{SHARD_FORMAT}\")"
-            ));
+        use super::sweep_shard::{SweepShardReader, SWEEP_SHARD_FORMAT};
+        let (value, lines) = first_line(name, reader)?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(SWEEP_SHARD_FORMAT) => {
+                SweepShardReader::from_header(name, value, lines).map(AnyShard::Sweep)
+            }
+            _ => ShardReader::from_header(name, value, lines).map(AnyShard::Experiment),
         }
-        let version = value.get("version").and_then(|v| v.as_u64());
-        if version != Some(u64::from(SHARD_VERSION)) {
-            return fail(format!(
-                "{name}: shard format version {}, this riskstl reads version {SHARD_VERSION}",
-                version.map_or("?".to_string(), |v| v.to_string())
-            ));
-        }
-        let header: ShardHeader = serde_json::from_value(value)
-            .map_err(|e| ShardError(format!("{name}: bad shard header: {e}")))?;
-        let ours = env!("CARGO_PKG_VERSION");
-        if header.riskstl != ours {
-            return fail(format!(
-                "{name}: written by riskstl {}, this is riskstl {ours}: run every shard and the merge with the same version",
-                header.riskstl
-            ));
-        }
-        let [k, m] = header.shard;
-        let spec = ShardSpec { index: k, count: m };
-        let range = spec.range(header.runs);
-        if k >= m || header.range != [range.start, range.end] {
-            return fail(format!(
-                "{name}: header says shard {k}/{m} of {} runs but range {:?}",
-                header.runs, header.range
-            ));
-        }
-        if scenario_hash(&header.scenario) != header.scenario_hash {
-            return fail(format!(
-                "{name}: the scenario does not match its hash {}",
-                header.scenario_hash
-            ));
-        }
-        Ok(ShardReader {
-            name: name.to_string(),
-            header,
-            lines,
-            line_no: 1,
-        })
-    }
-
-    /// The header.
-    pub fn header(&self) -> &ShardHeader {
-        &self.header
     }
 
     /// The file's name as given.
     pub fn name(&self) -> &str {
+        match self {
+            AnyShard::Experiment(s) => s.name(),
+            AnyShard::Sweep(s) => s.name(),
+        }
+    }
+
+    /// `"experiment"` or `"sweep"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            AnyShard::Experiment(_) => "experiment",
+            AnyShard::Sweep(_) => "sweep",
+        }
+    }
+}
+
+/// What tells the shards of one experiment (or sweep) apart from others: the file's
+/// name, `[K, M]`, N, and the fields that must agree, in the order they are compared.
+pub(crate) struct SetKey {
+    pub(crate) name: String,
+    pub(crate) shard: [usize; 2],
+    pub(crate) runs: usize,
+    pub(crate) fields: Vec<(&'static str, String)>,
+}
+
+/// Check that `shards` belong to one `what` ("experiment", "sweep") and cover its runs:
+/// every field of their [`SetKey`]s the same, every shard `0..M` exactly once. Returns
+/// them sorted by shard index.
+pub(crate) fn check_set<T>(
+    what: &str,
+    mut shards: Vec<T>,
+    key: impl Fn(&T) -> SetKey,
+) -> Result<Vec<T>, ShardError> {
+    let Some(first) = shards.first() else {
+        return fail("no shard files given");
+    };
+    let h = key(first);
+    for s in &shards[1..] {
+        let g = key(s);
+        for ((field, a), (_, b)) in h.fields.iter().zip(&g.fields) {
+            if a != b {
+                return fail(format!(
+                    "{} and {} are not shards of one {what}: {field} {a} vs {b}",
+                    h.name, g.name
+                ));
+            }
+        }
+    }
+    shards.sort_by_key(|s| key(s).shard[0]);
+    for pair in shards.windows(2) {
+        let (a, b) = (key(&pair[0]), key(&pair[1]));
+        if a.shard[0] == b.shard[0] {
+            return fail(format!(
+                "shard {}/{} given twice: {} and {}",
+                a.shard[0], h.shard[1], a.name, b.name
+            ));
+        }
+    }
+    let m = h.shard[1];
+    if shards.len() != m {
+        let have: Vec<usize> = shards.iter().map(|s| key(s).shard[0]).collect();
+        let missing: Vec<String> = (0..m)
+            .filter(|k| !have.contains(k))
+            .map(|k| {
+                let r = ShardSpec { index: k, count: m }.range(h.runs);
+                format!("{k}/{m} (runs {}..{})", r.start, r.end)
+            })
+            .collect();
+        return fail(format!("missing shards: {}", missing.join(", ")));
+    }
+    Ok(shards)
+}
+
+/// The lines of a shard file after its header: run lines, then the end line.
+pub(crate) struct Body<R: BufRead> {
+    name: String,
+    lines: std::io::Lines<R>,
+    line_no: usize,
+    /// Run lines read.
+    read: usize,
+}
+
+impl<R: BufRead> Body<R> {
+    pub(crate) fn new(name: &str, lines: std::io::Lines<R>) -> Body<R> {
+        Body {
+            name: name.to_string(),
+            lines,
+            line_no: 1,
+            read: 0,
+        }
+    }
+
+    pub(crate) fn name(&self) -> &str {
         &self.name
     }
 
@@ -424,6 +606,112 @@ impl<R: BufRead> ShardReader<R> {
         }
     }
 
+    /// The next run line and its place (`FILE: line N`), or `None` after the end line,
+    /// checked: it counts the run lines read, nothing follows it, and no run is still
+    /// `pending` (the run expected next, described, if any).
+    pub(crate) fn next_run(
+        &mut self,
+        pending: Option<String>,
+    ) -> Result<Option<(String, String)>, ShardError> {
+        let Some(text) = self.next_line()? else {
+            return fail(format!(
+                "{}: truncated after {} runs (no end line): the shard did not finish",
+                self.name, self.read
+            ));
+        };
+        let at = format!("{}: line {}", self.name, self.line_no);
+        if !text.starts_with("{\"end\"") {
+            self.read += 1;
+            return Ok(Some((text, at)));
+        }
+        let end: End = serde_json::from_str(&text)
+            .map_err(|e| ShardError(format!("{at}: bad end line: {e}")))?;
+        if let Some(run) = pending {
+            return fail(format!("{at}: ends before {run}"));
+        }
+        if end.end != self.read {
+            return fail(format!("{at}: says {} runs, has {}", end.end, self.read));
+        }
+        if self.next_line()?.is_some_and(|l| !l.trim().is_empty()) {
+            return fail(format!("{}: text after the end line", self.name));
+        }
+        Ok(None)
+    }
+}
+
+/// The run `got` (a group, e.g. the controller, and a run index) read at `at` is the
+/// one expected next, `want` (`None`: the shard's runs `range` are all read).
+pub(crate) fn check_next(
+    at: &str,
+    got: (&str, usize),
+    want: Option<(&str, usize)>,
+    range: &Range<usize>,
+) -> Result<(), ShardError> {
+    match want {
+        Some(want) if want == got => Ok(()),
+        Some((group, i)) => fail(format!(
+            "{at}: {} run {}, expected {group} run {i} (runs must appear once each, in order)",
+            got.0, got.1
+        )),
+        None => fail(format!(
+            "{at}: {} run {} beyond the shard's runs {}..{}",
+            got.0, got.1, range.start, range.end
+        )),
+    }
+}
+
+/// What [`Body::next_run`] says of the run `want` still missing at the end.
+pub(crate) fn pending(want: Option<(&str, usize)>, range: &Range<usize>) -> Option<String> {
+    want.map(|(group, i)| {
+        format!(
+            "{group} run {i} (every run of {}..{} must be there)",
+            range.start, range.end
+        )
+    })
+}
+
+/// A shard file being read: its header and remaining lines.
+pub struct ShardReader<R: BufRead> {
+    header: ShardHeader,
+    body: Body<R>,
+}
+
+impl<R: BufRead> ShardReader<R> {
+    /// Read and check the header of the shard file `name`.
+    ///
+    /// # Errors
+    /// [`ShardError`] naming the file: not a shard file, another format version or
+    /// riskstl version, a header that does not hold together.
+    pub fn open(name: &str, reader: R) -> Result<Self, ShardError> {
+        let (value, lines) = first_line(name, reader)?;
+        Self::from_header(name, value, lines)
+    }
+
+    fn from_header(
+        name: &str,
+        value: serde_json::Value,
+        lines: std::io::Lines<R>,
+    ) -> Result<Self, ShardError> {
+        check_format(name, &value, SHARD_FORMAT, SHARD_VERSION)?;
+        let header: ShardHeader = serde_json::from_value(value)
+            .map_err(|e| ShardError(format!("{name}: bad shard header: {e}")))?;
+        header.common.check(name)?;
+        Ok(ShardReader {
+            header,
+            body: Body::new(name, lines),
+        })
+    }
+
+    /// The header.
+    pub fn header(&self) -> &ShardHeader {
+        &self.header
+    }
+
+    /// The file's name as given.
+    pub fn name(&self) -> &str {
+        self.body.name()
+    }
+
     /// Feed every run into the aggregator of its type, the figure's runs into `figure`;
     /// checks order, completeness and shape.
     fn fold(
@@ -434,60 +722,18 @@ impl<R: BufRead> ShardReader<R> {
         let range = self.header.runs_range();
         let mut expected = Vec::new();
         for kind in [ControllerKind::Nominal, ControllerKind::Tightened] {
-            expected.extend(range.clone().map(|i| (kind, i)));
+            expected.extend(range.clone().map(|i| (kind.as_str(), i)));
         }
-        let mut expected = expected.into_iter();
-        let mut lines = 0;
+        let mut expected = expected.into_iter().peekable();
         loop {
-            let Some(text) = self.next_line()? else {
-                return fail(format!(
-                    "{}: truncated after {lines} runs (no end line): the shard did not finish",
-                    self.name
-                ));
-            };
-            let at = format!("{}: line {}", self.name, self.line_no);
-            if text.starts_with("{\"end\"") {
-                let end: End = serde_json::from_str(&text)
-                    .map_err(|e| ShardError(format!("{at}: bad end line: {e}")))?;
-                if let Some((kind, i)) = expected.next() {
-                    return fail(format!(
-                        "{at}: ends before {} run {i} (every run of {}..{} must be there)",
-                        kind.as_str(),
-                        range.start,
-                        range.end
-                    ));
-                }
-                if end.end != lines {
-                    return fail(format!("{at}: says {} runs, has {lines}", end.end));
-                }
-                if self.next_line()?.is_some_and(|l| !l.trim().is_empty()) {
-                    return fail(format!("{}: text after the end line", self.name));
-                }
+            let want = expected.peek().copied();
+            let Some((text, at)) = self.body.next_run(pending(want, &range))? else {
                 return Ok(());
-            }
+            };
             let line: Line = serde_json::from_str(&text)
                 .map_err(|e| ShardError(format!("{at}: bad run line: {e}")))?;
-            match expected.next() {
-                Some(want) if want == (line.c, line.i) => {}
-                Some((kind, i)) => {
-                    return fail(format!(
-                    "{at}: {} run {}, expected {} run {i} (runs must appear once each, in order)",
-                    line.c.as_str(),
-                    line.i,
-                    kind.as_str()
-                ))
-                }
-                None => {
-                    return fail(format!(
-                        "{at}: {} run {} beyond the shard's runs {}..{}",
-                        line.c.as_str(),
-                        line.i,
-                        range.start,
-                        range.end
-                    ))
-                }
-            }
-            lines += 1;
+            check_next(&at, (line.c.as_str(), line.i), want, &range)?;
+            expected.next();
             let (stats, fine) = self.stats(line, &at)?;
             let slot = usize::from(stats.0 == ControllerKind::Tightened);
             aggs[slot].push(&stats.1);
@@ -548,7 +794,7 @@ impl<R: BufRead> ShardReader<R> {
     ) -> RunResult {
         RunResult {
             run: s.run,
-            seed: run_seed(self.header.seed, s.run),
+            seed: run_seed(self.header.common.seed, s.run),
             controller: kind,
             satisfied: s.satisfied,
             robustness: s.robustness,
@@ -575,67 +821,13 @@ impl<R: BufRead> ShardReader<R> {
 /// # Errors
 /// [`ShardError`] naming the files that disagree, the shard given twice or missing.
 pub fn check_shards<R: BufRead>(
-    mut shards: Vec<ShardReader<R>>,
+    shards: Vec<ShardReader<R>>,
 ) -> Result<Vec<ShardReader<R>>, ShardError> {
-    let Some(first) = shards.first() else {
-        return fail("no shard files given");
-    };
-    let (f, h) = (first.name.clone(), first.header.clone());
-    for s in &shards[1..] {
-        let g = &s.header;
-        let differ = |what: &str, a: String, b: String| {
-            fail(format!(
-                "{} and {} are not shards of one experiment: {what} {a} vs {b}",
-                f, s.name
-            ))
-        };
-        if g.seed != h.seed {
-            return differ("seed", h.seed.to_string(), g.seed.to_string());
-        }
-        if g.runs != h.runs {
-            return differ("runs", h.runs.to_string(), g.runs.to_string());
-        }
-        // (the scenario includes the seed and N: those are named first)
-        if g.scenario_hash != h.scenario_hash {
-            return differ("scenario", h.scenario_hash.clone(), g.scenario_hash.clone());
-        }
-        if g.shard[1] != h.shard[1] {
-            return differ(
-                "shard count",
-                h.shard[1].to_string(),
-                g.shard[1].to_string(),
-            );
-        }
-        if g.figure_runs != h.figure_runs {
-            return differ(
-                "figure_runs",
-                h.figure_runs.to_string(),
-                g.figure_runs.to_string(),
-            );
-        }
-    }
-    shards.sort_by_key(|s| s.header.shard[0]);
-    for pair in shards.windows(2) {
-        if pair[0].header.shard[0] == pair[1].header.shard[0] {
-            return fail(format!(
-                "shard {}/{} given twice: {} and {}",
-                pair[0].header.shard[0], h.shard[1], pair[0].name, pair[1].name
-            ));
-        }
-    }
-    let m = h.shard[1];
-    if shards.len() != m {
-        let have: Vec<usize> = shards.iter().map(|s| s.header.shard[0]).collect();
-        let missing: Vec<String> = (0..m)
-            .filter(|k| !have.contains(k))
-            .map(|k| {
-                let r = ShardSpec { index: k, count: m }.range(h.runs);
-                format!("{k}/{m} (runs {}..{})", r.start, r.end)
-            })
-            .collect();
-        return fail(format!("missing shards: {}", missing.join(", ")));
-    }
-    Ok(shards)
+    check_set("experiment", shards, |s| {
+        let h = &s.header;
+        h.common
+            .set_key(s.name(), vec![("figure_runs", h.figure_runs.to_string())])
+    })
 }
 
 /// Merge checked shards ([`check_shards`]) of an experiment on `p` (prepared from the
@@ -661,7 +853,7 @@ pub fn merge<R: BufRead>(
         0,
     );
     let h = first.header();
-    if p.seed != h.seed || shape.subformulas != h.subformulas || shape.checks != h.checks {
+    if p.seed != h.common.seed || shape.subformulas != h.subformulas || shape.checks != h.checks {
         return fail(format!(
             "{}: the runs do not have the shape of the scenario's problem",
             first.name()

@@ -65,13 +65,18 @@ pub enum Command {
     /// at each δ (same seeds, common random numbers), the nominal controller once.
     ///
     /// Prints sweep.json on stdout; with --out DIR writes sweep.json and sweep.svg there.
+    /// With --shard K/M --out DIR, runs only shard K of M of every point into
+    /// DIR/sweep-shard-K-of-M.jsonl (merge the shards with `riskstl merge`).
     Sweep(SweepArgs),
-    /// Merge the shard files of one experiment (`experiment --shard K/M`) into its results.
+    /// Merge the shard files of one experiment (`experiment --shard K/M`) or of one sweep
+    /// (`sweep --shard K/M`) into its results.
     ///
-    /// Checks that the shards belong together (same scenario hash, seed and N, every
-    /// shard 0..M once, every run once) and streams them. With --out DIR, results.json
-    /// and figure.svg are written there as one set: the same as one process writes for
-    /// the same scenario, seed and N, solve times aside.
+    /// The kind is read from the files (one kind at a time). Checks that the shards
+    /// belong together (same scenario hash, seed and N, for a sweep the same definition
+    /// and δ list, every shard 0..M once, every run once) and streams them. With --out
+    /// DIR, results.json and figure.svg (a sweep: sweep.json and sweep.svg) are written
+    /// there as one set: the same as one process writes for the same scenario, seed and
+    /// N, solve times aside.
     Merge(MergeArgs),
     /// Print a shell completion script, e.g. `riskstl completions bash > riskstl.bash`.
     Completions {
@@ -337,8 +342,9 @@ pub struct RunArgs {
     #[arg(long, value_name = "SEED", allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Run only shard K of M (0 <= K < M): the run indices floor(K*N/M)..floor((K+1)*N/M)
-    /// of both controllers. Needs --out DIR, which gets shard-K-of-M.jsonl (merge the
-    /// shards with `riskstl merge`).
+    /// of both controllers (of every point of a sweep). Needs --out DIR, which gets
+    /// shard-K-of-M.jsonl (a sweep: sweep-shard-K-of-M.jsonl; merge the shards with
+    /// `riskstl merge`).
     #[arg(long, value_name = "K/M")]
     pub shard: Option<riskstl::sim::shard::ShardSpec>,
 }
@@ -346,13 +352,14 @@ pub struct RunArgs {
 /// `merge SHARD_FILES... [--out DIR]`
 #[derive(Debug, Args)]
 pub struct MergeArgs {
-    /// The shard files (shard-K-of-M.jsonl), in any order.
+    /// The shard files (shard-K-of-M.jsonl or sweep-shard-K-of-M.jsonl), in any order.
     #[arg(value_name = "SHARD_FILES", required = true, num_args = 1..)]
     pub shards: Vec<PathBuf>,
-    /// Write results.json and figure.svg into DIR (created if missing), as one set.
+    /// Write results.json and figure.svg (a sweep: sweep.json and sweep.svg) into DIR
+    /// (created if missing), as one set.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Also print the summary as a text table on stderr.
+    /// Also print the summary as a text table on stderr (experiment shards only).
     #[arg(long)]
     pub table: bool,
 }
