@@ -1,14 +1,16 @@
-# riskstl on Kubernetes: an Indexed Job runs one shard per completion index
-# (JOB_COMPLETION_INDEX = K of SHARDS = M), all writing to one shared volume, and a merge
-# Job waits until every shard file is there, then merges (docs/scale-out.md).
+# riskstl on Kubernetes: an Indexed Job runs one shard of an experiment (KIND=experiment)
+# or of a δ sweep (KIND=sweep) per completion index (JOB_COMPLETION_INDEX = K of
+# SHARDS = M), all writing to one shared volume, and a merge Job waits until every shard
+# file is there, then merges (docs/scale-out.md).
 #
 #   kubectl apply -f deploy/k8s/riskstl-indexed-job.yaml
 #   kubectl wait --for=condition=complete job/riskstl-merge --timeout=24h
 #   kubectl logs job/riskstl-merge          # the merged summary (JSON)
 #
-# Edit before applying: the image (deploy/k8s/Dockerfile builds one), the scenario, RUNS,
-# SEED, SHARDS (= completions of riskstl-shards) and parallelism, and the storage class
-# of the volume (it must be ReadWriteMany: every pod mounts it).
+# Edit before applying: the image (deploy/k8s/Dockerfile builds one), KIND (and for a
+# sweep DEFINITION and DELTAS), the scenario, RUNS, SEED, SHARDS (= completions of
+# riskstl-shards) and parallelism, and the storage class of the volume (it must be
+# ReadWriteMany: every pod mounts it).
 apiVersion: v1
 kind: PersistentVolumeClaim
 metadata:
@@ -24,6 +26,9 @@ kind: ConfigMap
 metadata:
   name: riskstl-experiment
 data:
+  KIND: "experiment"       # or "sweep" (then DEFINITION and DELTAS are used)
+  DEFINITION: "avoid"      # sweep only: the risk-bounded definition swept
+  DELTAS: "0.01,0.05,0.1"  # sweep only: the risk bounds
   SCENARIO: "paper"        # a preset name, or a path on the volume, e.g. /data/scenario.json
   RUNS: "10000"
   SEED: "1"
@@ -56,7 +61,10 @@ spec:
           args:
             - >-
               mkdir -p "$OUT/shards" &&
-              exec riskstl experiment "$SCENARIO" --runs "$RUNS" --seed "$SEED"
+              if [ "$KIND" = sweep ];
+              then set -- sweep "$SCENARIO" --definition "$DEFINITION" --deltas "$DELTAS";
+              else set -- experiment "$SCENARIO"; fi &&
+              exec riskstl "$@" --runs "$RUNS" --seed "$SEED"
               --shard "$JOB_COMPLETION_INDEX/$SHARDS" --out "$OUT/shards" --quiet
           resources:
             requests: {cpu: "1", memory: "256Mi"}
@@ -88,7 +96,8 @@ spec:
           command: ["/bin/sh", "-c"]
           args:
             - >-
-              until [ "$(ls "$OUT"/shards/shard-*-of-"$SHARDS".jsonl 2>/dev/null | wc -l)" -ge "$SHARDS" ];
+              p=shard; [ "$KIND" = sweep ] && p=sweep-shard;
+              until [ "$(ls "$OUT"/shards/"$p"-*-of-"$SHARDS".jsonl 2>/dev/null | wc -l)" -ge "$SHARDS" ];
               do sleep 10; done
           volumeMounts:
             - {name: data, mountPath: /data}
@@ -100,7 +109,9 @@ spec:
                 name: riskstl-experiment
           command: ["/bin/sh", "-c"]
           args:
-            - exec riskstl merge "$OUT"/shards/shard-*-of-"$SHARDS".jsonl --out "$OUT/merged"
+            - >-
+              p=shard; [ "$KIND" = sweep ] && p=sweep-shard;
+              exec riskstl merge "$OUT"/shards/"$p"-*-of-"$SHARDS".jsonl --out "$OUT/merged"
           resources:
             requests: {cpu: "1", memory: "256Mi"}
             limits: {memory: "1Gi"}
