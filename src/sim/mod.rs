@@ -25,6 +25,7 @@ pub mod problem;
 pub mod report;
 pub mod seed;
 pub mod shard;
+pub(crate) mod shard_file;
 pub mod stats;
 pub mod sweep;
 pub mod sweep_shard;

@@ -114,7 +114,7 @@ pub fn is_sweepable(p: &ClosedLoopProblem, definition: &str) -> bool {
     p.checks.iter().any(|c| c.name == definition)
 }
 
-/// What a sweep point needs of one run ([`SweepRunStats::of`]).
+/// What a sweep point needs of one run ([`SweepAccumulator::stats`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepRunStats {
     /// Run index.
@@ -205,7 +205,7 @@ impl SweepAccumulator {
     }
 
     /// The point of the runs folded in so far: the violation frequency at the worst
-    /// checked unit, as `violation_rate[NAME]` of [`super::aggregate`] (0 without units).
+    /// checked unit, as `violation_rate[NAME]` of [`super::aggregate()`] (0 without units).
     pub fn point(&self) -> SweepPoint {
         let n = self.runs;
         let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
@@ -231,7 +231,7 @@ impl SweepAccumulator {
 ///
 /// # Errors
 /// [`SimError::InvalidRun`] when `definition` is not a risk-bounded part of `p` or the
-/// runs do not belong to `p` (as [`super::aggregate`]).
+/// runs do not belong to `p` (as [`super::aggregate()`]).
 pub fn sweep_point(
     p: &ClosedLoopProblem,
     kind: ControllerKind,

@@ -26,7 +26,7 @@
 //!
 //! Numbers are written in the shortest form that reads back to the same `f64`.
 
-use super::shard::{
+use super::shard_file::{
     bits, check_format, check_next, check_set, fail, first_line, flags, pending, Body, JsonLines,
     Real, ShardCommon, ShardError, ShardSpec,
 };
