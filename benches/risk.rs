@@ -18,20 +18,14 @@ fn double_integrator() -> (LinearSystem, Disturbance) {
     let mut a = DMatrix::<f64>::identity(4, 4);
     a[(0, 2)] = dt;
     a[(1, 3)] = dt;
-    let sys = LinearSystem {
-        variables: ["px", "py", "vx", "vy"].map(String::from).to_vec(),
-        inputs: vec![],
-        a: vec![a],
-        b: vec![DMatrix::zeros(4, 0)],
-        dt,
-        state_bounds: vec![],
-        input_bounds: vec![],
-    };
-    let w = Disturbance {
-        mean: DVector::zeros(4),
-        cov: DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 0.0, 0.005, 0.005])),
-        model: NoiseModel::Gaussian,
-    };
+    let variables = ["px", "py", "vx", "vy"].map(String::from).to_vec();
+    let sys = LinearSystem::new(variables, vec![], a, DMatrix::zeros(4, 0), dt).expect("valid");
+    let w = Disturbance::new(
+        DVector::zeros(4),
+        DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 0.0, 0.005, 0.005])),
+        NoiseModel::Gaussian,
+    )
+    .expect("valid");
     (sys, w)
 }
 
@@ -88,9 +82,9 @@ fn bench(c: &mut Criterion) {
         b.iter(|| tighten(black_box(&f), &sys, &w, &emp, 0).unwrap())
     });
     let runs: Vec<Trace> = (0..2_000)
-        .map(|_| Trace {
-            variables: sys.variables.clone(),
-            data: (0..51 * 4).map(|_| 3.0 * v.uniform()).collect(),
+        .map(|_| {
+            let data = (0..51 * 4).map(|_| 3.0 * v.uniform()).collect();
+            Trace::new(sys.variables().to_vec(), data).expect("finite rows")
         })
         .collect();
     let m = RiskMeasure::Cvar { delta: 0.1 };

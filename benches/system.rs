@@ -23,7 +23,7 @@ fn main() {
     let sys = paper_agents().expect("preset");
     let w = paper_disturbance().expect("preset");
     let gauss =
-        Disturbance::new(w.mean.clone(), w.cov.clone(), NoiseModel::Gaussian).expect("valid");
+        Disturbance::new(w.mean().clone(), w.cov().clone(), NoiseModel::Gaussian).expect("valid");
     let mut st = w.sampler(1).expect("valid");
     let mut sg = gauss.sampler(1).expect("valid");
     time("sample 10^4 Student-t (nu=3), 8 states", 20, || {
@@ -31,7 +31,7 @@ fn main() {
     });
     time("sample 10^4 Gaussian, 8 states", 20, || sg.samples(10_000));
     time("prediction_covariances 8 states, k = 30", 200, || {
-        sys.prediction_covariances(&w.cov, 0, 30)
+        sys.prediction_covariances(w.cov(), 0, 30)
     });
     time("ghl(30) 8 states, 4 inputs", 200, || sys.ghl(30));
     let mut ac = DMatrix::zeros(8, 8);

@@ -168,3 +168,26 @@ fn solver_internals_and_fixtures_are_not_public_api() {
     assert!(root.join("tests/milp_support/synthetic.rs").is_file());
     assert!(root.join("tests/milp_support/paper.rs").is_file());
 }
+
+#[test]
+fn validated_types_have_no_public_fields() {
+    // issue 14: `LinearSystem`, `Disturbance` and `Trace` are built only by their
+    // constructors (which validate), so none of their fields may be `pub`
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    for (file, name) in [
+        ("system/linear.rs", "LinearSystem"),
+        ("system/disturbance.rs", "Disturbance"),
+        ("stl/trace.rs", "Trace"),
+    ] {
+        let text = std::fs::read_to_string(root.join(file)).expect("source");
+        let start = format!("pub struct {name} {{");
+        let body = text.split(&start).nth(1).expect("struct definition");
+        let body = &body[..body.find("\n}").expect("end of struct")];
+        let public: Vec<&str> = body
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.starts_with("pub"))
+            .collect();
+        assert!(public.is_empty(), "{name} has public fields: {public:?}");
+    }
+}

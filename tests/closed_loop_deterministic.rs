@@ -27,15 +27,16 @@ fn pred(i: usize, sign: f64, constant: f64) -> Formula {
 /// The 1-D double integrator `p+ = p + v`, `v+ = v + u`, `|u| <= 1`, `p, v in [-10, 10]`.
 fn double_integrator() -> LinearSystem {
     use nalgebra::DMatrix;
-    LinearSystem {
-        variables: vec!["p".into(), "v".into()],
-        inputs: vec!["u".into()],
-        a: vec![DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0])],
-        b: vec![DMatrix::from_row_slice(2, 1, &[0.0, 1.0])],
-        dt: 1.0,
-        state_bounds: vec![(-10.0, 10.0), (-10.0, 10.0)],
-        input_bounds: vec![(-1.0, 1.0)],
-    }
+    LinearSystem::new(
+        vec!["p".into(), "v".into()],
+        vec!["u".into()],
+        DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]),
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        1.0,
+    )
+    .and_then(|s| s.with_state_bounds(vec![(-10.0, 10.0), (-10.0, 10.0)]))
+    .and_then(|s| s.with_input_bounds(vec![(-1.0, 1.0)]))
+    .expect("valid system")
 }
 
 /// Status of `formula` over steps `0..=horizon` from the observed `past`.

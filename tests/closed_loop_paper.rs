@@ -16,7 +16,7 @@ fn paper_preset_100_runs_seed_1_stays_in_the_box_with_the_papers_pattern() {
     // The position box of every agent, as given in the preset: [-5, 5] m.
     for pos in &prepared.positions {
         for &i in pos {
-            assert_eq!(p.system.state_bounds[i], (-5.0, 5.0));
+            assert_eq!(p.system.state_bounds()[i], (-5.0, 5.0));
         }
     }
     for run in r.nominal_runs.iter().chain(&r.tightened_runs) {
@@ -28,7 +28,7 @@ fn paper_preset_100_runs_seed_1_stays_in_the_box_with_the_papers_pattern() {
                         "{} run {} model step {k}: {} = {}",
                         run.controller.as_str(),
                         run.run,
-                        p.system.variables[i],
+                        p.system.variables()[i],
                         x[i]
                     );
                 }

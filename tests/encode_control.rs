@@ -10,6 +10,7 @@ use riskstl::milp::encode::{
 };
 use riskstl::milp::{BranchAndBound, MilpError, MilpSolver, SolveStatus, VarKind};
 use riskstl::stl::{Formula, Interval};
+use riskstl::system::LinearSystem;
 
 fn iv(a: usize, b: usize) -> Interval {
     Interval { a, b }
@@ -355,11 +356,19 @@ fn offset_and_time_varying_dynamics() {
     let m = encode(&p, &l1(), &EncodeSettings::default()).unwrap();
     assert_opt(solve_milp(&m.problem), 1.0);
     // B_0 = 2, B_1 = 1 (then B_1 holds): x_2 = 2 u_0 + u_1 >= 2 costs 1 (u_0 = 1).
-    let mut tv = integrator(1, (-10.0, 10.0), (-1.0, 1.0));
-    tv.b = vec![
-        nalgebra::DMatrix::from_element(1, 1, 2.0),
-        nalgebra::DMatrix::identity(1, 1),
-    ];
+    let tv = LinearSystem::time_varying(
+        vec!["x0".into()],
+        vec!["u0".into()],
+        vec![nalgebra::DMatrix::identity(1, 1)],
+        vec![
+            nalgebra::DMatrix::from_element(1, 1, 2.0),
+            nalgebra::DMatrix::identity(1, 1),
+        ],
+        1.0,
+    )
+    .and_then(|s| s.with_state_bounds(vec![(-10.0, 10.0)]))
+    .and_then(|s| s.with_input_bounds(vec![(-1.0, 1.0)]))
+    .unwrap();
     let p = HorizonProblem {
         formula: &f,
         system: &tv,

@@ -412,12 +412,15 @@ fn tightened_text_reads_back_with_its_margins() {
         0,
     )
     .unwrap();
-    let text = out.formula.display_with(&sys.variables, sys.dt).to_string();
+    let text = out
+        .formula
+        .display_with(sys.variables(), sys.dt())
+        .to_string();
     assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
     let back = parse(
         &text,
         &ParseOptions {
-            variables: Some(sys.variables.clone()),
+            variables: Some(sys.variables().to_vec()),
             ..ParseOptions::default()
         },
     )

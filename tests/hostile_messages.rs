@@ -151,7 +151,7 @@ fn risk_and_tighten_messages_print_predicates_as_written() {
 fn csv_with_a_byte_order_mark_reads() {
     let csv = "\u{feff}x,y\n1,2\n3,4\n";
     let t = Trace::from_csv(csv, &["x".to_string()]).unwrap();
-    assert_eq!(t.data, vec![1.0, 3.0]);
+    assert_eq!(t.data(), vec![1.0, 3.0]);
     // an invisible character elsewhere is shown escaped
     let e = Trace::from_csv("x\u{200b},y\n1,2\n", &["x".to_string()]).unwrap_err();
     assert!(e.to_string().contains("\\u{200b}"), "{e}");

@@ -42,9 +42,9 @@ fn a_velocity_shock_out_of_the_box_is_recovered_by_braking() {
         .prepare()
         .expect("prepares");
     let sys = &prepared.problem.mpc.system;
-    let idx = |name: &str| sys.variables.iter().position(|v| v == name).expect(name);
+    let idx = |name: &str| sys.variables().iter().position(|v| v == name).expect(name);
     let vx2 = idx("vx2");
-    let (vlo, vhi) = sys.state_bounds[vx2];
+    let (vlo, vhi) = sys.state_bounds()[vx2];
     assert_eq!((vlo, vhi), (-3.0, 3.0));
     // 0.2 s control period, |ax| <= 2: braking takes at most 0.4 m/s off per step.
     let dv = 0.2 * 2.0;
@@ -71,16 +71,22 @@ fn a_velocity_shock_out_of_the_box_is_recovered_by_braking() {
     }
     // Back inside the box from then on, and the positions never leave ±5 m.
     for (t, x) in states.iter().enumerate() {
-        for (j, &(lo, hi)) in sys.state_bounds.iter().enumerate() {
+        for (j, &(lo, hi)) in sys.state_bounds().iter().enumerate() {
             let inside = x[j] >= lo - 1e-6 && x[j] <= hi + 1e-6;
             if t < at || t >= at + back {
                 assert!(
                     inside,
                     "step {t}: {} = {} outside [{lo}, {hi}]",
-                    sys.variables[j], x[j]
+                    sys.variables()[j],
+                    x[j]
                 );
-            } else if sys.variables[j].starts_with(['x', 'y']) {
-                assert!(inside, "step {t}: position {} = {}", sys.variables[j], x[j]);
+            } else if sys.variables()[j].starts_with(['x', 'y']) {
+                assert!(
+                    inside,
+                    "step {t}: position {} = {}",
+                    sys.variables()[j],
+                    x[j]
+                );
             }
         }
     }

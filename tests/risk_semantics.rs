@@ -190,9 +190,9 @@ fn push_down_shapes_and_simplification() {
 
 fn random_runs(v: &mut Variates, n: usize, steps: usize) -> Vec<Trace> {
     (0..n)
-        .map(|_| Trace {
-            variables: vec!["x".into(), "y".into()],
-            data: (0..2 * steps).map(|_| v.normal()).collect(),
+        .map(|_| {
+            let data = (0..2 * steps).map(|_| v.normal()).collect();
+            Trace::new(vec!["x".into(), "y".into()], data).expect("finite rows")
         })
         .collect()
 }

@@ -34,23 +34,17 @@ fn system() -> LinearSystem {
     b[(1, 1)] = 0.5 * DT * DT;
     b[(2, 0)] = DT;
     b[(3, 1)] = DT;
-    LinearSystem {
-        variables: ["px", "py", "vx", "vy"].map(String::from).to_vec(),
-        inputs: vec!["ax".into(), "ay".into()],
-        a: vec![a],
-        b: vec![b],
-        dt: DT,
-        state_bounds: vec![],
-        input_bounds: vec![],
-    }
+    let variables = ["px", "py", "vx", "vy"].map(String::from).to_vec();
+    LinearSystem::new(variables, vec!["ax".into(), "ay".into()], a, b, DT).expect("valid")
 }
 
 fn disturbance(model: NoiseModel) -> Disturbance {
-    Disturbance {
-        mean: DVector::from_vec(vec![0.0, 0.0, 0.002, -0.001]),
-        cov: DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 0.0, 0.005, 0.005])),
+    Disturbance::new(
+        DVector::from_vec(vec![0.0, 0.0, 0.002, -0.001]),
+        DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 0.0, 0.005, 0.005])),
         model,
-    }
+    )
+    .expect("valid")
 }
 
 fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate {
@@ -138,7 +132,7 @@ fn simulate(model: NoiseModel, seed: u64) -> Vec<Vec<DVector<f64>>> {
     (0..RUNS)
         .map(|_| {
             let ws: Vec<DVector<f64>> = (0..H).map(|_| sampler.sample()).collect();
-            errors(&sys, &ws, &w.mean)
+            errors(&sys, &ws, w.mean())
         })
         .collect()
 }
@@ -222,9 +216,9 @@ fn worst_case_distribution_attains_the_dr_var_bound() {
     let w = disturbance(NoiseModel::Gaussian);
     let out = tighten(&formula(), &sys, &w, &TighteningSettings::default(), 0).unwrap();
     let preds = tightened_preds(&out.formula);
-    let s1 = psd_factor(&w.cov).unwrap(); // 4 × r, r = rank Σ_W
+    let s1 = psd_factor(w.cov()).unwrap(); // 4 × r, r = rank Σ_W
     let r = s1.ncols();
-    let a_mat = &sys.a[0];
+    let a_mat = &sys.a_matrices()[0];
     let mut v = Variates::new(77);
     for (i, k) in [(0usize, 10usize), (1, 4), (2, 7), (0, 1)] {
         let p = &preds[i];
@@ -250,8 +244,9 @@ fn worst_case_distribution_attains_the_dr_var_bound() {
             };
             let z = DVector::from_fn(r * k, |_, _| v.normal());
             let xi = &u * s + (&z - &u * u.dot(&z));
-            let ws: Vec<DVector<f64>> = (0..k).map(|j| &w.mean + &s1 * xi.rows(r * j, r)).collect();
-            let e = errors(&sys, &ws, &w.mean);
+            let ws: Vec<DVector<f64>> =
+                (0..k).map(|j| w.mean() + &s1 * xi.rows(r * j, r)).collect();
+            let e = errors(&sys, &ws, w.mean());
             if a.dot(&e[k]) + p.margin_at(k) <= 1e-9 * g.norm() {
                 bad += 1;
             }
@@ -277,8 +272,8 @@ fn sampled_risk_agrees_with_closed_form() {
     // Exact moments by hand: x̄_{t+1} = A x̄ + B u + W̄, Σ_{t+1} = A Σ Aᵀ + Σ_W.
     let (mut means, mut covs) = (vec![x0.clone()], vec![DMatrix::zeros(4, 4)]);
     for t in 0..H {
-        means.push(sys.step(t, &means[t], &input(t), &w.mean));
-        covs.push(&sys.a[0] * &covs[t] * sys.a[0].transpose() + &w.cov);
+        means.push(sys.step(t, &means[t], &input(t), w.mean()));
+        covs.push(&sys.a_matrices()[0] * &covs[t] * sys.a_matrices()[0].transpose() + w.cov());
     }
     let moments = StateMoments {
         means: means.clone(),
@@ -286,11 +281,11 @@ fn sampled_risk_agrees_with_closed_form() {
     };
     let runs: Vec<Trace> = simulate(NoiseModel::Gaussian, 5)
         .iter()
-        .map(|e| Trace {
-            variables: sys.variables.clone(),
-            data: (0..=H)
+        .map(|e| {
+            let data = (0..=H)
                 .flat_map(|t| (&means[t] + &e[t]).iter().copied().collect::<Vec<_>>())
-                .collect(),
+                .collect();
+            Trace::new(sys.variables().to_vec(), data).expect("finite rows")
         })
         .collect();
     let f = formula();

@@ -19,15 +19,9 @@ fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate
 
 fn system(a: Vec<DMatrix<f64>>, names: &[&str], dt: f64) -> LinearSystem {
     let n = names.len();
-    LinearSystem {
-        variables: names.iter().map(|s| s.to_string()).collect(),
-        inputs: vec!["u".into()],
-        b: vec![DMatrix::from_element(n, 1, 1.0)],
-        a,
-        dt,
-        state_bounds: vec![],
-        input_bounds: vec![],
-    }
+    let variables = names.iter().map(|s| s.to_string()).collect();
+    let b = vec![DMatrix::from_element(n, 1, 1.0)];
+    LinearSystem::time_varying(variables, vec!["u".into()], a, b, dt).expect("valid")
 }
 
 fn scalar(a: f64) -> LinearSystem {
@@ -35,11 +29,7 @@ fn scalar(a: f64) -> LinearSystem {
 }
 
 fn noise(mean: Vec<f64>, cov: DMatrix<f64>) -> Disturbance {
-    Disturbance {
-        mean: DVector::from_vec(mean),
-        cov,
-        model: NoiseModel::Gaussian,
-    }
+    Disturbance::new(DVector::from_vec(mean), cov, NoiseModel::Gaussian).expect("valid")
 }
 
 fn until(a: usize, b: usize, l: Formula, r: Formula) -> Formula {
@@ -208,7 +198,7 @@ fn margin_equals_lemma_1_norm_on_double_integrator() {
         for j in 0..k {
             let mut blk = av.clone();
             for _ in 0..(k - 1 - j) {
-                blk = sys.a[0].transpose() * blk;
+                blk = sys.a_matrices()[0].transpose() * blk;
             }
             norm2 += (0..4).map(|i| var[i] * blk[i] * blk[i]).sum::<f64>();
         }

@@ -141,8 +141,8 @@ fn matrix_scenario_builds_the_given_model() {
     let path = root().join("tests/fixtures/scenarios/valid/matrices.json");
     let p = read(&path).expect("reads").prepare().expect("valid");
     let (sim, mpc) = (&p.problem, &p.problem.mpc);
-    assert_eq!(sim.system.variables, ["p", "v"]);
-    assert_eq!(sim.system.inputs, ["a"]);
+    assert_eq!(sim.system.variables(), ["p", "v"]);
+    assert_eq!(sim.system.inputs(), ["a"]);
     // over 0.2 s: A^2 = [[1, 0.2], [0, 1]], B + A B = [0.005 + 0.005 + 0.01, 0.2]
     let (a, b) = (mpc.system.a_at(0), mpc.system.b_at(0));
     assert!((a[(0, 1)] - 0.2).abs() < 1e-15 && (b[(0, 0)] - 0.02).abs() < 1e-15);

@@ -172,7 +172,7 @@ fn paper_preset_matches_the_issue() {
     // len φ = 3 s / 0.2 s; two model steps per control step
     assert_eq!((p.problem.mpc.steps, p.problem.ratio), (15, 2));
     assert_eq!(
-        p.problem.system.variables,
+        p.problem.system.variables(),
         ["x1", "y1", "vx1", "vy1", "x2", "y2", "vx2", "vy2"]
     );
     assert_eq!(p.problem.x0, [-1.5, -0.25, 0.0, 0.0, -2.0, -1.0, 0.0, 0.0]);
@@ -183,10 +183,10 @@ fn paper_preset_matches_the_issue() {
     assert!((b[(2, 0)] - 0.2).abs() < 1e-15);
     // aggregated noise over 0.2 s: velocity variance 2 × 0.005, position 0.1² × 0.005
     let d = p.problem.mpc.disturbance.as_ref().expect("noise");
-    assert!((d.cov[(2, 2)] - 0.01).abs() < 1e-15);
-    assert!((d.cov[(0, 0)] - 0.00005).abs() < 1e-15);
-    assert!((d.cov[(0, 2)] - 0.0005).abs() < 1e-15);
-    assert_eq!(d.cov[(1, 1)], d.cov[(0, 0)]);
+    assert!((d.cov()[(2, 2)] - 0.01).abs() < 1e-15);
+    assert!((d.cov()[(0, 0)] - 0.00005).abs() < 1e-15);
+    assert!((d.cov()[(0, 2)] - 0.0005).abs() < 1e-15);
+    assert_eq!(d.cov()[(1, 1)], d.cov()[(0, 0)]);
     // saturation after 1 s = 5 control steps
     assert_eq!(p.problem.mpc.tightening.saturate_after_steps, Some(5));
     // risk bounds: obstacle 0.1 per step, goal 0.5 per run, formation 0.5 per step

@@ -2,6 +2,7 @@
 use nalgebra::DVector;
 use riskstl::scenario::preset;
 use riskstl::sim::{ClosedLoopProblem, Plant, SimError};
+use riskstl::system::{Disturbance, SystemError};
 
 fn prepared(name: &str, noise: bool) -> ClosedLoopProblem {
     let mut s = preset(name).expect("preset");
@@ -112,11 +113,16 @@ fn an_input_of_the_wrong_length_is_an_error_not_padded() {
 
 #[test]
 fn a_disturbance_that_cannot_be_sampled_is_an_error_not_zero_noise() {
-    let mut p = prepared("reach-avoid", true);
-    // a covariance with a negative eigenvalue has no square root to sample with
-    let d = p.disturbance.as_mut().expect("noise");
-    d.cov[(2, 2)] = -1.0;
-    assert!(matches!(Plant::new(&p, 0), Err(SimError::Disturbance(_))));
+    // a covariance with a negative eigenvalue has no square root to sample with; such a
+    // disturbance cannot be built at all (its fields are private), so cannot reach a plant
+    let p = prepared("reach-avoid", true);
+    let d = p.disturbance.as_ref().expect("noise");
+    let mut cov = d.cov().clone();
+    cov[(2, 2)] = -1.0;
+    assert!(matches!(
+        Disturbance::new(d.mean().clone(), cov, d.model().clone()),
+        Err(SystemError::NotPsd(_))
+    ));
     let mut p = prepared("reach-avoid", true);
     p.x0.pop();
     assert!(matches!(

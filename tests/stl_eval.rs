@@ -160,7 +160,7 @@ fn short_traces_and_wrong_widths_are_errors() {
 fn trace_csv_reader() {
     let vars = vec!["x".to_string(), "y".to_string()];
     let tr = Trace::from_csv("t, y, x\n0, 1, 2\n\n1, 3.5, -4\n", &vars).unwrap();
-    assert_eq!(tr.data, vec![2.0, 1.0, -4.0, 3.5]);
+    assert_eq!(tr.data(), vec![2.0, 1.0, -4.0, 3.5]);
     let missing = Trace::from_csv("t,x\n0,1\n", &vars).unwrap_err();
     assert_eq!(
         missing.to_string(),
@@ -289,4 +289,21 @@ fn windows_past_the_trace_end_are_errors_not_values() {
         robustness(&wide, &tr, 0),
         Err(EvalError::TraceTooShort { .. })
     ));
+}
+
+#[test]
+fn deserialising_a_trace_goes_through_validation() {
+    // a valid trace round-trips
+    let tr = trace();
+    let json = serde_json::to_string(&tr).unwrap();
+    let back: Trace = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, tr);
+    assert_eq!(back.data()[2..4], [-2.0, 1.0]); // step 1: x = -2, y = 1
+                                                // 5 values cannot fill rows of 2 variables; no variables at all is not a trace
+    let ragged = r#"{"variables": ["x", "y"], "data": [1, 2, 3, 4, 5]}"#;
+    let e = serde_json::from_str::<Trace>(ragged).unwrap_err();
+    assert_eq!(e.to_string(), "5 values do not fill rows of 2 variables");
+    let none = r#"{"variables": [], "data": []}"#;
+    let e = serde_json::from_str::<Trace>(none).unwrap_err();
+    assert_eq!(e.to_string(), "a trace needs at least one variable");
 }

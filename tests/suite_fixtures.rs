@@ -58,7 +58,7 @@ fn every_instance_is_a_deterministic_double_integrator_of_horizon_t() {
         for i in set.instances() {
             let p = prepare(&i);
             assert_eq!(p.problem.mpc.steps, i.t, "{}", i.name());
-            assert_eq!(p.problem.system.variables, ["x", "y", "vx", "vy"]);
+            assert_eq!(p.problem.system.variables(), ["x", "y", "vx", "vy"]);
             assert!(p.problem.disturbance.is_none() && p.problem.ratio == 1);
             // p+ = p + v, v+ = v + u, from rest
             let x = nalgebra::DVector::from_vec(vec![1.0, 2.0, 0.5, -0.25]);
@@ -81,10 +81,7 @@ fn trace(n: usize, at: impl Fn(usize) -> (f64, f64)) -> Trace {
             [x, y, 0.0, 0.0]
         })
         .collect();
-    Trace {
-        variables: ["x", "y", "vx", "vy"].map(String::from).to_vec(),
-        data,
-    }
+    Trace::new(["x", "y", "vx", "vy"].map(String::from).to_vec(), data).expect("finite rows")
 }
 
 fn sat(i: Instance, at: impl Fn(usize) -> (f64, f64)) -> bool {

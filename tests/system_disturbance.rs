@@ -131,29 +131,29 @@ fn empirical_validation_and_moments() {
     // Samples (0,0), (1,0), (0,2): mean (1/3, 2/3); cov (divisor 3) by hand:
     // var1 = 2/9, var2 = 8/9, cov12 = -2/9.
     let d = Disturbance::empirical(vec![vec![0.0, 0.0], vec![1.0, 0.0], vec![0.0, 2.0]]).unwrap();
-    assert!((d.mean[0] - 1.0 / 3.0).abs() < 1e-15 && (d.mean[1] - 2.0 / 3.0).abs() < 1e-15);
+    assert!((d.mean()[0] - 1.0 / 3.0).abs() < 1e-15 && (d.mean()[1] - 2.0 / 3.0).abs() < 1e-15);
     let expect = mat(2, 2, &[2.0 / 9.0, -2.0 / 9.0, -2.0 / 9.0, 8.0 / 9.0]);
-    assert!(max_diff(&d.cov, &expect) < 1e-15);
+    assert!(max_diff(d.cov(), &expect) < 1e-15);
     // `new` with moments that are not the samples' is an error.
-    let model = d.model.clone();
-    assert!(Disturbance::new(DVector::zeros(2), d.cov.clone(), model.clone()).is_err());
-    assert!(Disturbance::new(d.mean.clone(), DMatrix::identity(2, 2), model.clone()).is_err());
+    let model = d.model().clone();
+    assert!(Disturbance::new(DVector::zeros(2), d.cov().clone(), model.clone()).is_err());
+    assert!(Disturbance::new(d.mean().clone(), DMatrix::identity(2, 2), model.clone()).is_err());
     assert!(Disturbance::new(DVector::zeros(3), DMatrix::identity(3, 3), model).is_err());
 }
 
 #[test]
 fn on_states_builds_the_paper_covariance() {
     let d = paper_disturbance().unwrap();
-    assert_eq!(d.model, NoiseModel::StudentT { nu: 3.0 });
+    assert_eq!(*d.model(), NoiseModel::StudentT { nu: 3.0 });
     for i in 0..8 {
         let v = if [2, 3, 6, 7].contains(&i) {
             0.005
         } else {
             0.0
         };
-        assert_eq!(d.cov[(i, i)], v);
+        assert_eq!(d.cov()[(i, i)], v);
     }
-    assert_eq!(d.cov.iter().filter(|v| **v != 0.0).count(), 4);
+    assert_eq!(d.cov().iter().filter(|v| **v != 0.0).count(), 4);
     assert!(Disturbance::on_states(4, &[4], 1.0, NoiseModel::Gaussian).is_err());
     assert!(Disturbance::on_states(4, &[1, 1], 1.0, NoiseModel::Gaussian).is_err());
     assert!(Disturbance::on_states(4, &[1], -1.0, NoiseModel::Gaussian).is_err());
@@ -193,7 +193,7 @@ fn gaussian_sampler_moments_and_law() {
     let cov = singular_cov();
     let d = Disturbance::new(mean3(), cov.clone(), NoiseModel::Gaussian).unwrap();
     let xs = d.sampler(1).unwrap().samples(N);
-    assert_mean(&xs, &d.mean, &cov, 5.0);
+    assert_mean(&xs, d.mean(), &cov, 5.0);
     assert_cov(&xs, &cov, 3.0, 5.0);
     // Supported on the mean plus the range of Σ: v = (1, 1, −1) is orthogonal to it.
     for x in &xs[..1000] {
@@ -212,7 +212,7 @@ fn student_t_sampler_nu5_moments() {
     let cov = singular_cov();
     let d = Disturbance::new(mean3(), cov.clone(), NoiseModel::StudentT { nu: 5.0 }).unwrap();
     let xs = d.sampler(2).unwrap().samples(N);
-    assert_mean(&xs, &d.mean, &cov, 5.0);
+    assert_mean(&xs, d.mean(), &cov, 5.0);
     assert_cov(&xs, &cov, 9.0, 5.0);
 }
 
@@ -240,7 +240,7 @@ fn uniform_sampler_moments_and_support() {
     let cov = singular_cov();
     let d = Disturbance::new(mean3(), cov.clone(), NoiseModel::Uniform).unwrap();
     let xs = d.sampler(4).unwrap().samples(N);
-    assert_mean(&xs, &d.mean, &cov, 5.0);
+    assert_mean(&xs, d.mean(), &cov, 5.0);
     assert_cov(&xs, &cov, 3.0, 5.0);
     // Diagonal Σ = diag(4, 0.25): coordinates uniform on mean ± √3 σ.
     let diag = mat(2, 2, &[4.0, 0.0, 0.0, 0.25]);
@@ -255,7 +255,7 @@ fn uniform_sampler_moments_and_support() {
         assert_cdf(&xs, 0, 1.0 + c, (c + h0) / (2.0 * h0));
     }
     // Uniform kurtosis is 1.8: variance of the sample variance 0.8 σ⁴ / N.
-    assert_cov(&xs, &d.cov, 1.8, 5.0);
+    assert_cov(&xs, d.cov(), 1.8, 5.0);
 }
 
 #[test]
@@ -295,13 +295,27 @@ fn same_seed_same_numbers_different_seed_different() {
 }
 
 #[test]
-fn sampler_revalidates_public_fields() {
-    let bad = Disturbance {
-        mean: DVector::zeros(2),
-        cov: mat(2, 2, &[1.0, 2.0, 2.0, 1.0]),
-        model: NoiseModel::Gaussian,
-    };
-    assert!(bad.sampler(0).is_err());
+fn an_invalid_disturbance_cannot_be_built() {
+    // The fields are private: `Disturbance::new` is the only way in, so a sampler never
+    // sees an invalid covariance. [[1, 2], [2, 1]] has eigenvalues 3 and -1 (by hand:
+    // (1 - λ)² = 4).
+    let e = Disturbance::new(
+        DVector::zeros(2),
+        mat(2, 2, &[1.0, 2.0, 2.0, 1.0]),
+        NoiseModel::Gaussian,
+    )
+    .unwrap_err();
+    match &e {
+        SystemError::NotPsd(m) => assert!(m.contains("eigenvalue -1"), "{m}"),
+        other => panic!("expected NotPsd, got {other:?}"),
+    }
+    // a 2x3 covariance for a 2-vector mean
+    let e =
+        Disturbance::new(DVector::zeros(2), DMatrix::zeros(2, 3), NoiseModel::Uniform).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "dimension mismatch: disturbance.cov: 2x3, expected 2x2"
+    );
 }
 
 #[test]
@@ -317,14 +331,14 @@ fn coarsened_disturbance_moments() {
     let d = Disturbance::new(mean, cov.clone(), NoiseModel::StudentT { nu: 4.0 }).unwrap();
     let agg = d.coarsen(&sys, n).unwrap();
     let nf = n as f64;
-    assert!((agg.mean[0] - c * 0.1 * nf * (nf - 1.0) / 2.0).abs() < 1e-15);
-    assert!((agg.mean[2] - nf * c).abs() < 1e-15);
-    assert_eq!(agg.mean[1], 0.0);
-    assert!(max_diff(&agg.cov, &sys.prediction_covariance(&cov, 0, n).unwrap()) < 1e-18);
-    assert_eq!(agg.model, NoiseModel::StudentT { nu: 4.0 });
+    assert!((agg.mean()[0] - c * 0.1 * nf * (nf - 1.0) / 2.0).abs() < 1e-15);
+    assert!((agg.mean()[2] - nf * c).abs() < 1e-15);
+    assert_eq!(agg.mean()[1], 0.0);
+    assert!(max_diff(agg.cov(), &sys.prediction_covariance(&cov, 0, n).unwrap()) < 1e-18);
+    assert_eq!(*agg.model(), NoiseModel::StudentT { nu: 4.0 });
     assert!(d.coarsen(&sys, 0).is_err());
     // Sum of n fine Gaussian draws through A matches the coarse moments (Monte Carlo).
-    let g = Disturbance::new(d.mean.clone(), cov, NoiseModel::Gaussian).unwrap();
+    let g = Disturbance::new(d.mean().clone(), cov, NoiseModel::Gaussian).unwrap();
     let mut s = g.sampler(8).unwrap();
     let xs: Vec<_> = (0..N)
         .map(|_| {
@@ -336,6 +350,6 @@ fn coarsened_disturbance_moments() {
         })
         .collect();
     let agg_g = g.coarsen(&sys, n).unwrap();
-    assert_mean(&xs, &agg_g.mean, &agg_g.cov, 5.0);
-    assert_cov(&xs, &agg_g.cov, 3.0, 5.0);
+    assert_mean(&xs, agg_g.mean(), agg_g.cov(), 5.0);
+    assert_cov(&xs, agg_g.cov(), 3.0, 5.0);
 }

@@ -116,8 +116,8 @@ fn bounds_are_validated() {
         .unwrap()
         .with_input_bounds(vec![(-2.0, 2.0), (-inf, 3.0)])
         .unwrap();
-    assert_eq!(ok.state_bounds[1], (-5.0, 5.0));
-    assert_eq!(ok.input_bounds[1], (-inf, 3.0));
+    assert_eq!(ok.state_bounds()[1], (-5.0, 5.0));
+    assert_eq!(ok.input_bounds()[1], (-inf, 3.0));
 }
 
 #[test]
@@ -144,8 +144,8 @@ fn time_varying_uses_last_entry_after_the_end() {
 fn double_integrator_matches_closed_form() {
     let dt = 0.1;
     let di = double_integrator_2d(dt).unwrap();
-    assert_eq!(di.variables, names(&["x", "y", "vx", "vy"]));
-    assert_eq!(di.inputs, names(&["ax", "ay"]));
+    assert_eq!(di.variables(), names(&["x", "y", "vx", "vy"]));
+    assert_eq!(di.inputs(), names(&["ax", "ay"]));
     let a = mat(
         4,
         4,
@@ -172,12 +172,12 @@ fn double_integrator_matches_closed_form() {
 #[test]
 fn single_integrator_names_and_matrices() {
     let s = single_integrator(2, 0.5).unwrap();
-    assert_eq!(s.variables, names(&["x", "y"]));
-    assert_eq!(s.inputs, names(&["vx", "vy"]));
+    assert_eq!(s.variables(), names(&["x", "y"]));
+    assert_eq!(s.inputs(), names(&["vx", "vy"]));
     assert_eq!(s.b_at(0), &(DMatrix::identity(2, 2) * 0.5));
     let s5 = single_integrator(5, 0.5).unwrap();
-    assert_eq!(s5.variables[4], "x5");
-    assert_eq!(s5.inputs[0], "u1");
+    assert_eq!(s5.variables()[4], "x5");
+    assert_eq!(s5.inputs()[0], "u1");
     assert!(single_integrator(0, 0.5).is_err());
     assert!(double_integrator_2d(-1.0).is_err());
 }
@@ -190,10 +190,13 @@ fn stack_is_block_diagonal_with_suffixes_and_bounds() {
         .unwrap();
     let si = single_integrator(1, 0.1).unwrap();
     let sys = stack(&[("_a", di.clone()), ("_b", si)]).unwrap();
-    assert_eq!(sys.variables, names(&["x_a", "y_a", "vx_a", "vy_a", "x_b"]));
-    assert_eq!(sys.inputs, names(&["ax_a", "ay_a", "vx_b"]));
-    assert_eq!(sys.input_bounds[1], (-2.0, 2.0));
-    assert_eq!(sys.input_bounds[2], (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!(
+        sys.variables(),
+        names(&["x_a", "y_a", "vx_a", "vy_a", "x_b"])
+    );
+    assert_eq!(sys.inputs(), names(&["ax_a", "ay_a", "vx_b"]));
+    assert_eq!(sys.input_bounds()[1], (-2.0, 2.0));
+    assert_eq!(sys.input_bounds()[2], (f64::NEG_INFINITY, f64::INFINITY));
     let a = sys.a_at(0);
     assert_eq!(a.view((0, 0), (4, 4)), di.a_at(0).view((0, 0), (4, 4)));
     assert_eq!(a[(4, 4)], 1.0);
@@ -204,10 +207,10 @@ fn stack_is_block_diagonal_with_suffixes_and_bounds() {
 
     let paper = paper_agents().unwrap();
     assert_eq!(
-        paper.variables,
+        paper.variables(),
         names(&["x1", "y1", "vx1", "vy1", "x2", "y2", "vx2", "vy2"])
     );
-    assert_eq!(paper.inputs, names(&["ax1", "ay1", "ax2", "ay2"]));
+    assert_eq!(paper.inputs(), names(&["ax1", "ay1", "ax2", "ay2"]));
     assert_eq!(paper.a_at(0)[(4, 6)], 0.1);
 }
 
@@ -226,7 +229,7 @@ fn coarsen_double_integrator_equals_the_longer_step() {
     let exact = double_integrator_2d(0.2).unwrap();
     assert!((coarse.a_at(0) - exact.a_at(0)).abs().max() < 1e-15);
     assert!((coarse.b_at(0) - exact.b_at(0)).abs().max() < 1e-15);
-    assert!((coarse.dt - 0.2).abs() < 1e-15);
+    assert!((coarse.dt() - 0.2).abs() < 1e-15);
     assert!(double_integrator_2d(0.1).unwrap().coarsen(0).is_err());
 }
 
@@ -255,4 +258,41 @@ fn coarsen_time_varying_by_hand() {
         let coarse = c.step(k, &x0, &u, &z);
         assert!((fine[0] - coarse[0]).abs() < 1e-12);
     }
+}
+
+#[test]
+fn accessors_return_what_the_constructor_was_given() {
+    // fields are private (issue 14): reads go through accessors, builds through constructors
+    let a = vec![mat(1, 1, &[2.0]), mat(1, 1, &[3.0])];
+    let sys = LinearSystem::time_varying(
+        names(&["p"]),
+        names(&["u", "v"]),
+        a,
+        vec![mat(1, 2, &[1.0, -1.0])],
+        0.25,
+    )
+    .and_then(|s| s.with_state_bounds(vec![(-1.0, 4.0)]))
+    .and_then(|s| s.with_input_bounds(vec![(0.0, 1.0), (-2.0, 2.0)]))
+    .unwrap();
+    assert_eq!(sys.variables(), ["p"]);
+    assert_eq!(sys.inputs(), ["u", "v"]);
+    assert_eq!(sys.dt(), 0.25);
+    assert_eq!(sys.a_matrices().len(), 2);
+    assert_eq!(sys.a_matrices()[1][(0, 0)], 3.0);
+    assert_eq!(sys.b_matrices().len(), 1);
+    assert_eq!(sys.b_matrices()[0][(0, 1)], -1.0);
+    assert_eq!(sys.state_bounds(), [(-1.0, 4.0)]);
+    assert_eq!(sys.input_bounds(), [(0.0, 1.0), (-2.0, 2.0)]);
+    // opening the state box keeps everything else
+    let open = sys.clone().without_state_bounds();
+    let inf = f64::INFINITY;
+    assert_eq!(open.state_bounds(), [(-inf, inf)]);
+    assert_eq!(open.input_bounds(), sys.input_bounds());
+    assert_eq!(open.a_matrices(), sys.a_matrices());
+    // a bound list of the wrong length is an error, not padded or truncated
+    let e = sys.with_state_bounds(vec![(0.0, 1.0); 2]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "dimension mismatch: state_bounds: 2 bounds, expected 1"
+    );
 }

@@ -156,7 +156,7 @@ fn prediction_covariance_double_integrator_closed_form() {
     let w = paper_disturbance().unwrap();
     let (q, dt) = (0.005, 0.1);
     for k in [1usize, 2, 5, 10] {
-        let p = sys.prediction_covariance(&w.cov, 0, k).unwrap();
+        let p = sys.prediction_covariance(w.cov(), 0, k).unwrap();
         let kf = k as f64;
         let vx = q * dt * dt * (kf - 1.0) * kf * (2.0 * kf - 1.0) / 6.0;
         let cxv = q * dt * kf * (kf - 1.0) / 2.0;
@@ -210,7 +210,7 @@ fn prediction_covariance_matches_monte_carlo() {
     let u = DVector::from_vec(vec![0.3, -0.2]);
     let x0 = DVector::from_vec(vec![1.0, 2.0, 0.0, 0.5]);
     let mean = sys
-        .mean_trajectory(&x0, &vec![u.clone(); k], &w.mean)
+        .mean_trajectory(&x0, &vec![u.clone(); k], w.mean())
         .unwrap();
     let finals: Vec<_> = (0..100_000)
         .map(|_| {
@@ -241,21 +241,21 @@ fn coarsening_composes() {
     let twice = fine_then.coarsen(n2).unwrap();
     assert!(max_diff(once.a_at(0), twice.a_at(0)) < 1e-12);
     assert!(max_diff(once.b_at(0), twice.b_at(0)) < 1e-12);
-    assert!((once.dt - twice.dt).abs() < 1e-15);
+    assert!((once.dt() - twice.dt()).abs() < 1e-15);
     let w_once = w.coarsen(&sys, n1 * n2).unwrap();
     let w_twice = w
         .coarsen(&sys, n1)
         .unwrap()
         .coarsen(&fine_then, n2)
         .unwrap();
-    assert!((&w_once.mean - &w_twice.mean).abs().max() < 1e-12);
-    assert!(max_diff(&w_once.cov, &w_twice.cov) < 1e-12);
+    assert!((w_once.mean() - w_twice.mean()).abs().max() < 1e-12);
+    assert!(max_diff(w_once.cov(), w_twice.cov()) < 1e-12);
     // The coarse covariance is k·n-step prediction covariance of the fine system.
     let k = 4;
     let coarse_w = w.coarsen(&sys, n1).unwrap();
     let p_coarse = fine_then
-        .prediction_covariance(&coarse_w.cov, 0, k)
+        .prediction_covariance(coarse_w.cov(), 0, k)
         .unwrap();
-    let p_fine = sys.prediction_covariance(&w.cov, 0, k * n1).unwrap();
+    let p_fine = sys.prediction_covariance(w.cov(), 0, k * n1).unwrap();
     assert!(max_diff(&p_coarse, &p_fine) < 1e-12);
 }

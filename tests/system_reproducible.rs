@@ -58,7 +58,7 @@ fn covariances_and_ghl_are_pinned() {
     let mut h = OFFSET;
     let sys = paper_agents().unwrap();
     let w = paper_disturbance().unwrap();
-    for p in sys.prediction_covariances(&w.cov, 0, 30).unwrap() {
+    for p in sys.prediction_covariances(w.cov(), 0, 30).unwrap() {
         fnv(&mut h, p.iter().copied());
     }
     let (g, hh, l) = sys.ghl(20);

@@ -28,13 +28,13 @@ const DI1: &str =
 #[test]
 fn minimal_spec_defaults() {
     let (sys, w) = build(&format!("{{{DI1}}}")).unwrap();
-    assert_eq!(sys.variables, ["x", "v"]);
-    assert_eq!(sys.inputs, ["u1"]);
+    assert_eq!(sys.variables(), ["x", "v"]);
+    assert_eq!(sys.inputs(), ["u1"]);
     assert_eq!(sys.a_at(0)[(0, 1)], 0.1);
     assert_eq!(sys.b_at(0)[(0, 0)], 0.005);
     assert!(sys.is_time_invariant());
     assert!(w.is_none());
-    assert_eq!(sys.state_bounds[0], (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!(sys.state_bounds()[0], (f64::NEG_INFINITY, f64::INFINITY));
 }
 
 #[test]
@@ -43,10 +43,10 @@ fn bounds_with_nulls() {
         r#"{{{DI1}, "inputs": ["a"], "state_bounds": [null, [-1, null]], "input_bounds": [[-2, 2]]}}"#
     ))
     .unwrap();
-    assert_eq!(sys.inputs, ["a"]);
-    assert_eq!(sys.state_bounds[0], (f64::NEG_INFINITY, f64::INFINITY));
-    assert_eq!(sys.state_bounds[1], (-1.0, f64::INFINITY));
-    assert_eq!(sys.input_bounds[0], (-2.0, 2.0));
+    assert_eq!(sys.inputs(), ["a"]);
+    assert_eq!(sys.state_bounds()[0], (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!(sys.state_bounds()[1], (-1.0, f64::INFINITY));
+    assert_eq!(sys.input_bounds()[0], (-2.0, 2.0));
     let e = err(&format!(r#"{{{DI1}, "input_bounds": [[2, -2]]}}"#));
     assert!(
         e.contains("input_bounds: bound 0 has lower 2 > upper -2"),
@@ -106,21 +106,21 @@ fn disturbance_families() {
         .map(|(_, w)| w.unwrap())
     };
     let g = with("").unwrap();
-    assert_eq!(g.model, NoiseModel::Gaussian);
-    assert_eq!(g.mean[1], 0.5);
-    assert_eq!(g.cov[(1, 1)], 0.01);
+    assert_eq!(*g.model(), NoiseModel::Gaussian);
+    assert_eq!(g.mean()[1], 0.5);
+    assert_eq!(g.cov()[(1, 1)], 0.01);
     assert_eq!(
-        with(r#", "distribution": "gaussian""#).unwrap().model,
+        *with(r#", "distribution": "gaussian""#).unwrap().model(),
         NoiseModel::Gaussian
     );
     assert_eq!(
-        with(r#", "distribution": "uniform""#).unwrap().model,
+        *with(r#", "distribution": "uniform""#).unwrap().model(),
         NoiseModel::Uniform
     );
     assert_eq!(
-        with(r#", "distribution": {"student-t": {"nu": 3}}"#)
+        *with(r#", "distribution": {"student-t": {"nu": 3}}"#)
             .unwrap()
-            .model,
+            .model(),
         NoiseModel::StudentT { nu: 3.0 }
     );
     let e = with(r#", "distribution": {"student-t": {"nu": 2}}"#)
@@ -166,8 +166,8 @@ fn empirical_disturbance() {
     ))
     .unwrap();
     let w = w.unwrap();
-    assert!((w.mean[1] - 2.0 / 3.0).abs() < 1e-15);
-    assert!((w.cov[(1, 1)] - 8.0 / 9.0).abs() < 1e-15);
+    assert!((w.mean()[1] - 2.0 / 3.0).abs() < 1e-15);
+    assert!((w.cov()[(1, 1)] - 8.0 / 9.0).abs() < 1e-15);
     let e = err(&format!(
         r#"{{{DI1}, "disturbance": {{"mean": [5, 5], "distribution": {{"empirical": [[0, 0], [1, 0]]}}}}}}"#
     ));
@@ -212,7 +212,7 @@ fn time_varying_lists() {
         r#"{"variables": ["x"], "dt": 1, "A_t": [[[1]], [[2]], [[3]]], "B_t": [[[1]], [[0.5]]]}"#,
     )
     .unwrap();
-    assert_eq!(sys.a.len(), 3);
+    assert_eq!(sys.a_matrices().len(), 3);
     assert_eq!(sys.a_at(9)[(0, 0)], 3.0);
     assert_eq!(sys.b_at(1)[(0, 0)], 0.5);
     let e = err(r#"{"variables": ["x"], "dt": 1, "A_t": [[[1]], [[2, 0]]], "B": [[1]]}"#);

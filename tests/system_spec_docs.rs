@@ -41,8 +41,8 @@ fn documented_paper_example_is_the_preset() {
     let blocks = json_blocks();
     let (sys, w) = SystemSpec::from_json(&blocks[3]).unwrap().build().unwrap();
     let (ps, pw) = (paper_agents().unwrap(), paper_disturbance().unwrap());
-    assert_eq!(sys.variables, ps.variables);
-    assert_eq!(sys.inputs, ps.inputs);
+    assert_eq!(sys.variables(), ps.variables());
+    assert_eq!(sys.inputs(), ps.inputs());
     assert!((sys.a_at(0) - ps.a_at(0)).abs().max() < 1e-15);
     assert!((sys.b_at(0) - ps.b_at(0)).abs().max() < 1e-15);
     assert_eq!(w.unwrap(), pw);

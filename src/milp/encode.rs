@@ -168,11 +168,11 @@ struct Source {
 /// use riskstl::system::LinearSystem;
 /// use nalgebra::DMatrix;
 /// // x_{t+1} = x_t + u_t, |u| <= 1, x in [-10, 10]; eventually within 3 steps x >= 2.
-/// let sys = LinearSystem {
-///     variables: vec!["x".into()], inputs: vec!["u".into()],
-///     a: vec![DMatrix::identity(1, 1)], b: vec![DMatrix::identity(1, 1)], dt: 1.0,
-///     state_bounds: vec![(-10.0, 10.0)], input_bounds: vec![(-1.0, 1.0)],
-/// };
+/// let sys = LinearSystem::new(
+///     vec!["x".into()], vec!["u".into()], DMatrix::identity(1, 1), DMatrix::identity(1, 1), 1.0,
+/// )?
+/// .with_state_bounds(vec![(-10.0, 10.0)])?
+/// .with_input_bounds(vec![(-1.0, 1.0)])?;
 /// let reach = Formula::Pred(Predicate {
 ///     coeffs: vec![(0, 1.0)], constant: -2.0, margin: vec![], delta: None, origin: None,
 /// });
@@ -183,7 +183,7 @@ struct Source {
 /// let milp = encode(&p, &cost, &EncodeSettings::default())?;
 /// assert_eq!(milp.state_vars.len(), 4);
 /// assert_eq!(milp.input_vars.len(), 3);
-/// # Ok::<(), riskstl::milp::MilpError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn encode(
     p: &HorizonProblem<'_>,

@@ -246,7 +246,7 @@ impl<'a> MpcController<'a> {
 
     /// Clip an input to the input box (solutions may exceed it by the solver tolerance).
     fn clamp(&self, mut u: Vec<f64>) -> Vec<f64> {
-        for (v, &(lo, hi)) in u.iter_mut().zip(&self.problem.system.input_bounds) {
+        for (v, &(lo, hi)) in u.iter_mut().zip(self.problem.system.input_bounds()) {
             *v = v.clamp(lo, hi);
         }
         u

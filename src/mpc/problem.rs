@@ -140,11 +140,8 @@ pub fn build_recovery_problem(
     past: &[Vec<f64>],
 ) -> Result<StlMilp, MpcError> {
     let formula = step_formula(p, kind, t)?;
-    let formula = relax_past(&formula, past, &p.system.variables).unwrap_or(formula);
-    let mut soft = p.system.clone();
-    for b in &mut soft.state_bounds {
-        *b = (f64::NEG_INFINITY, f64::INFINITY);
-    }
+    let formula = relax_past(&formula, past, p.system.variables()).unwrap_or(formula);
+    let soft = p.system.clone().without_state_bounds();
     let settings = EncodeSettings {
         mode: EncodeMode::Robustness {
             weight: RECOVERY_ROBUSTNESS_WEIGHT,
@@ -162,7 +159,7 @@ pub fn build_recovery_problem(
     let mut milp = encode(&hp, &p.cost, &settings)?;
     let prob = &mut milp.problem;
     for (tau, row) in milp.state_vars.iter().enumerate().skip(t + 1) {
-        for (i, (&x, &(lo, hi))) in row.iter().zip(&p.system.state_bounds).enumerate() {
+        for (i, (&x, &(lo, hi))) in row.iter().zip(p.system.state_bounds()).enumerate() {
             if !lo.is_finite() && !hi.is_finite() {
                 continue;
             }
@@ -186,8 +183,8 @@ pub fn build_recovery_problem(
 /// The disturbance mean as the offset of the tightened controller's prediction.
 fn offset(p: &MpcProblem, kind: ControllerKind) -> Option<&[f64]> {
     match (kind, &p.disturbance) {
-        (ControllerKind::Tightened, Some(d)) if d.mean.iter().any(|&m| m != 0.0) => {
-            Some(d.mean.as_slice())
+        (ControllerKind::Tightened, Some(d)) if d.mean().iter().any(|&m| m != 0.0) => {
+            Some(d.mean().as_slice())
         }
         _ => None,
     }
@@ -212,7 +209,7 @@ fn build(
 ) -> Result<Option<StlMilp>, MpcError> {
     let backed_off = step_formula(p, kind, t)?;
     let formula = if relaxed {
-        match relax_past(&backed_off, past, &p.system.variables) {
+        match relax_past(&backed_off, past, p.system.variables()) {
             Some(f) => f,
             None => return Ok(None),
         }

@@ -54,13 +54,13 @@ fn relax(f: &mut Formula, tau: usize, now: usize, trace: &Trace, changed: &mut b
 }
 
 /// The formula with the observed violations at steps `<= now` of its required state
-/// formulas forgiven, or `None` when the past violates none of them.
+/// formulas forgiven, or `None` when the past violates none of them (or is not a trace:
+/// a row without one finite value per variable, which the closed loop never passes).
 pub fn relax_past(formula: &Formula, past: &[Vec<f64>], variables: &[String]) -> Option<Formula> {
     let now = past.len().checked_sub(1)?;
-    let trace = Trace {
-        variables: variables.to_vec(),
-        data: past.iter().flatten().copied().collect(),
-    };
+    let trace = Trace::from_rows(variables.to_vec(), past);
+    debug_assert!(trace.is_ok(), "the past is a trace: {trace:?}");
+    let trace = trace.ok()?;
     let mut f = formula.clone();
     let mut changed = false;
     relax(&mut f, 0, now, &trace, &mut changed);

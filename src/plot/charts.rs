@@ -125,9 +125,10 @@ pub fn definition_robustness_svg(
     let series: Vec<Vec<(f64, f64)>> = runs
         .iter()
         .map(|r| {
-            let trace = Trace {
-                variables: p.problem.system.variables.clone(),
-                data: r.states.iter().flatten().copied().collect(),
+            // states that are not a trace (not finite) have no robustness to draw
+            let Ok(trace) = Trace::from_rows(p.problem.system.variables().to_vec(), &r.states)
+            else {
+                return Vec::new();
             };
             (0..r.states.len())
                 .filter_map(|t| {
@@ -266,9 +267,9 @@ pub fn robustness_over_time(
     run: &RunResult,
     formula: &crate::stl::Formula,
 ) -> Vec<Option<f64>> {
-    let trace = Trace {
-        variables: p.problem.system.variables.clone(),
-        data: run.states.iter().flatten().copied().collect(),
+    let Ok(trace) = Trace::from_rows(p.problem.system.variables().to_vec(), &run.states) else {
+        // not finite: undefined at every step
+        return vec![None; run.states.len()];
     };
     (0..run.states.len())
         .map(|t| robustness(formula, &trace, t).ok().filter(|v| !v.is_nan()))

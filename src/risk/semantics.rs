@@ -86,8 +86,9 @@ pub struct StateMoments {
 /// use riskstl::stl::{Formula, Predicate, Trace};
 /// // π = {x − 1 ≥ 0}; four runs with x_0 = 0, 1, 2, 3, so −α(X_0) = 1, 0, −1, −2.
 /// let runs: Vec<Trace> = (0..4)
-///     .map(|i| Trace { variables: vec!["x".into()], data: vec![i as f64] })
-///     .collect();
+///     .map(|i| Trace::new(vec!["x".into()], vec![i as f64]))
+///     .collect::<Result<_, _>>()
+///     .unwrap();
 /// let p = Predicate { coeffs: vec![(0, 1.0)], constant: -1.0, margin: vec![], delta: None,
 ///     origin: None };
 /// let r = risk_of_violation(&Formula::Pred(p), &runs, &RiskMeasure::Cvar { delta: 0.5 }, 0)
@@ -109,9 +110,9 @@ pub fn risk_of_violation(
     risk_with(formula, t, |p, step, pol| {
         values.clear();
         for (r, run) in runs.iter().enumerate() {
-            let width = run.variables.len();
+            let width = run.variables().len();
             check_width(p, width)?;
-            if width == 0 || run.data.len() % width != 0 || step >= run.len() {
+            if width == 0 || run.data().len() % width != 0 || step >= run.len() {
                 return Err(RiskError::Invalid(format!(
                     "run {r} has {} steps but the formula needs step {step}",
                     run.len()

@@ -121,13 +121,10 @@ pub struct Tightened {
 /// use riskstl::risk::{tighten, TighteningSettings};
 /// use riskstl::stl::{Formula, Interval, Predicate};
 /// use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
-/// let sys = LinearSystem {
-///     variables: vec!["x".into()], inputs: vec!["u".into()],
-///     a: vec![DMatrix::from_element(1, 1, 1.0)], b: vec![DMatrix::from_element(1, 1, 1.0)],
-///     dt: 1.0, state_bounds: vec![], input_bounds: vec![],
-/// };
-/// let w = Disturbance { mean: DVector::zeros(1), cov: DMatrix::from_element(1, 1, 1.0),
-///     model: NoiseModel::Gaussian };
+/// let sys = LinearSystem::new(vec!["x".into()], vec!["u".into()],
+///     DMatrix::from_element(1, 1, 1.0), DMatrix::from_element(1, 1, 1.0), 1.0).unwrap();
+/// let w = Disturbance::new(DVector::zeros(1), DMatrix::from_element(1, 1, 1.0),
+///     NoiseModel::Gaussian).unwrap();
 /// let p = Predicate { coeffs: vec![(0, 1.0)], constant: 0.0, margin: vec![], delta: None,
 ///     origin: None };
 /// let f = Formula::Always(Interval { a: 0, b: 1 }, Box::new(Formula::Pred(p)));
@@ -173,8 +170,8 @@ pub fn tighten(
     }
     let table = margin_table(system, disturbance, settings, t0, k_max, &atoms)?;
     let mut ctx = Ctx {
-        names: &system.variables,
-        dt: system.dt,
+        names: system.variables(),
+        dt: system.dt(),
         t0,
         last_step: t0 + h,
         table,
@@ -199,31 +196,41 @@ fn check_bound(delta: f64) -> Result<(), RiskError> {
 
 /// Dimensions of `A_t` (all n×n), of the variables and of the disturbance.
 fn check_system(system: &LinearSystem, w: &Disturbance) -> Result<usize, RiskError> {
-    let n = system.variables.len();
-    if system.a.is_empty() {
+    let n = system.variables().len();
+    if system.a_matrices().is_empty() {
         return Err(RiskError::Invalid("system has no A matrix".into()));
     }
-    if system.a.iter().any(|a| a.nrows() != n || a.ncols() != n) {
+    if system
+        .a_matrices()
+        .iter()
+        .any(|a| a.nrows() != n || a.ncols() != n)
+    {
         return Err(RiskError::Invalid(format!(
             "every A_t must be {n}x{n} (the number of state variables)"
         )));
     }
-    if w.mean.len() != n || w.cov.nrows() != n || w.cov.ncols() != n {
+    if w.mean().len() != n || w.cov().nrows() != n || w.cov().ncols() != n {
         return Err(RiskError::Invalid(format!(
             "disturbance must have dimension {n} (mean {}, covariance {}x{})",
-            w.mean.len(),
-            w.cov.nrows(),
-            w.cov.ncols()
+            w.mean().len(),
+            w.cov().nrows(),
+            w.cov().ncols()
         )));
     }
-    if system.a.iter().any(|a| a.iter().any(|v| !v.is_finite()))
-        || w.cov.iter().chain(w.mean.iter()).any(|v| !v.is_finite())
+    if system
+        .a_matrices()
+        .iter()
+        .any(|a| a.iter().any(|v| !v.is_finite()))
+        || w.cov()
+            .iter()
+            .chain(w.mean().iter())
+            .any(|v| !v.is_finite())
     {
         return Err(RiskError::Invalid(
             "non-finite system or disturbance entry".into(),
         ));
     }
-    check_covariance("disturbance covariance", &w.cov, n)?;
+    check_covariance("disturbance covariance", w.cov(), n)?;
     Ok(n)
 }
 
@@ -263,7 +270,7 @@ fn margin_table(
                 TighteningMethod::GaussCvar => cvar_factor(delta),
                 _ => dr_factor(delta),
             };
-            let variances = variance_table(system, &w.cov, t0, k_max, atoms);
+            let variances = variance_table(system, w.cov(), t0, k_max, atoms);
             for (i, (row, (_, delta))) in table.iter_mut().zip(atoms).enumerate() {
                 let f = factor(*delta);
                 for k in 1..=k_max {
@@ -299,8 +306,8 @@ fn variance_table(
 ) -> Vec<Vec<f64>> {
     let n = cov_w.nrows();
     let mut out = vec![vec![0.0; k_max + 1]; atoms.len()];
-    if system.a.len() == 1 && atoms.len() < n {
-        let at = system.a[0].transpose();
+    if system.a_matrices().len() == 1 && atoms.len() < n {
+        let at = system.a_matrices()[0].transpose();
         for (row, (a, _)) in out.iter_mut().zip(atoms) {
             let mut v = a.clone();
             let mut acc = 0.0;
@@ -336,7 +343,7 @@ fn empirical_table(
     table: &mut [Vec<f64>],
 ) -> Result<(), RiskError> {
     let samples = settings.samples;
-    let n = w.mean.len();
+    let n = w.mean().len();
     if samples == 0 || samples > MAX_SAMPLES {
         return Err(RiskError::Invalid(format!(
             "the empirical method needs between 1 and {MAX_SAMPLES} samples (got {samples})"
@@ -361,7 +368,7 @@ fn empirical_table(
                 for (j, ej) in e.iter().enumerate() {
                     acc += a[(i, j)] * ej;
                 }
-                *slot = acc + (d[i] - w.mean[i]);
+                *slot = acc + (d[i] - w.mean()[i]);
             }
             e.copy_from_slice(&next);
         }

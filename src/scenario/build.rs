@@ -30,8 +30,8 @@ fn preset_model(dynamics: &Dynamics, dt: f64, field: &str) -> Result<AgentModel,
         Ok(AgentModel {
             a: sys.a_at(0).clone(),
             b: sys.b_at(0).clone(),
-            states: sys.variables,
-            inputs: sys.inputs,
+            states: sys.variables().to_vec(),
+            inputs: sys.inputs().to_vec(),
         })
     };
     match dynamics {
@@ -194,15 +194,11 @@ pub(crate) fn stacked_system(agents: &[Agent], dt: f64) -> Result<Stacked, Scena
         r += ni;
         c += mi;
     }
-    let system = LinearSystem {
-        variables,
-        inputs,
-        a: vec![a],
-        b: vec![b],
-        dt,
-        state_bounds,
-        input_bounds,
-    };
+    // names and bounds were checked per agent above, with their JSON paths
+    let system = LinearSystem::new(variables, inputs, a, b, dt)
+        .and_then(|s| s.with_state_bounds(state_bounds))
+        .and_then(|s| s.with_input_bounds(input_bounds))
+        .map_err(|e| err("agents", e.to_string()))?;
     Ok((system, x0, positions))
 }
 
@@ -212,56 +208,53 @@ pub(crate) fn disturbance(
     system: &LinearSystem,
 ) -> Result<Disturbance, ScenarioError> {
     let n = system.n_states();
-    let cov =
-        match (&spec.variance, &spec.covariance) {
-            (Some(_), Some(_)) => {
-                return Err(err(
-                    "disturbance",
-                    "give either variance or covariance, not both",
-                ))
+    let cov = match (&spec.variance, &spec.covariance) {
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "disturbance",
+                "give either variance or covariance, not both",
+            ))
+        }
+        (None, None) => return Err(err("disturbance", "variance or covariance is required")),
+        (Some(v), None) => {
+            if !v.is_finite() || *v < 0.0 {
+                return Err(err("disturbance.variance", "must be a finite number >= 0"));
             }
-            (None, None) => return Err(err("disturbance", "variance or covariance is required")),
-            (Some(v), None) => {
-                if !v.is_finite() || *v < 0.0 {
-                    return Err(err("disturbance.variance", "must be a finite number >= 0"));
-                }
-                let mut cov = DMatrix::zeros(n, n);
-                match &spec.states {
-                    None => cov.fill_diagonal(*v),
-                    Some(names) => {
-                        for (k, name) in names.iter().enumerate() {
-                            let i = system.variables.iter().position(|s| s == name).ok_or_else(
-                                || {
-                                    err(
-                                        format!("disturbance.states[{k}]"),
-                                        format!("unknown state '{name}'"),
-                                    )
-                                },
-                            )?;
-                            if names[..k].contains(name) {
-                                return Err(err(
-                                    format!("disturbance.states[{k}]"),
-                                    format!("state '{name}' is listed twice"),
-                                ));
-                            }
-                            cov[(i, i)] = *v;
+            let mut cov = DMatrix::zeros(n, n);
+            match &spec.states {
+                None => cov.fill_diagonal(*v),
+                Some(names) => {
+                    for (k, name) in names.iter().enumerate() {
+                        let i = system.state_index(name).ok_or_else(|| {
+                            err(
+                                format!("disturbance.states[{k}]"),
+                                format!("unknown state '{name}'"),
+                            )
+                        })?;
+                        if names[..k].contains(name) {
+                            return Err(err(
+                                format!("disturbance.states[{k}]"),
+                                format!("state '{name}' is listed twice"),
+                            ));
                         }
+                        cov[(i, i)] = *v;
                     }
                 }
-                cov
             }
-            (None, Some(rows)) => {
-                if spec.states.is_some() {
-                    return Err(err(
-                        "disturbance.states",
-                        "only used together with variance",
-                    ));
-                }
-                let cov = matrix(rows, n, n, "disturbance.covariance")?;
-                check_psd(&cov)?;
-                cov
+            cov
+        }
+        (None, Some(rows)) => {
+            if spec.states.is_some() {
+                return Err(err(
+                    "disturbance.states",
+                    "only used together with variance",
+                ));
             }
-        };
+            let cov = matrix(rows, n, n, "disturbance.covariance")?;
+            check_psd(&cov)?;
+            cov
+        }
+    };
     let mean = match &spec.mean {
         None => DVector::zeros(n),
         Some(m) => {
@@ -282,7 +275,7 @@ pub(crate) fn disturbance(
             NoiseModel::StudentT { nu }
         }
     };
-    Ok(Disturbance { mean, cov, model })
+    Disturbance::new(mean, cov, model).map_err(|e| err("disturbance", e.to_string()))
 }
 
 fn check_psd(cov: &DMatrix<f64>) -> Result<(), ScenarioError> {

@@ -215,7 +215,7 @@ impl Scenario {
     fn parse_formula(&self, system: &LinearSystem) -> Result<Spec, ScenarioError> {
         let opts = ParseOptions {
             dt: self.control_period,
-            variables: Some(system.variables.clone()),
+            variables: Some(system.variables().to_vec()),
             ..ParseOptions::default()
         };
         let mut spec = parse(&self.formula, &opts).map_err(|e| err("formula", e.to_string()))?;
@@ -273,16 +273,12 @@ impl Scenario {
             let field = format!("cost.goals[{g}]");
             let mut variables = Vec::new();
             for (k, name) in goal.states.iter().enumerate() {
-                let i = system
-                    .variables
-                    .iter()
-                    .position(|s| s == name)
-                    .ok_or_else(|| {
-                        err(
-                            format!("{field}.states[{k}]"),
-                            format!("unknown state '{name}'"),
-                        )
-                    })?;
+                let i = system.state_index(name).ok_or_else(|| {
+                    err(
+                        format!("{field}.states[{k}]"),
+                        format!("unknown state '{name}'"),
+                    )
+                })?;
                 variables.push(i);
             }
             if goal.point.len() != variables.len() {

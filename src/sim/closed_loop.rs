@@ -93,8 +93,8 @@ impl<'a> Plant<'a> {
         }
         let sampler = match &p.disturbance {
             None => None,
-            Some(d) if d.mean.len() != n => {
-                return Err(SimError::dimension("the disturbance", n, d.mean.len()))
+            Some(d) if d.mean().len() != n => {
+                return Err(SimError::dimension("the disturbance", n, d.mean().len()))
             }
             Some(d) => Some(d.sampler(run_seed(p.seed, run))?),
         };
@@ -184,10 +184,7 @@ pub(crate) fn run_with(
     run: usize,
 ) -> Result<RunResult, SimError> {
     let sim = simulate(p, cache, kind, run, usize::MAX)?;
-    let trace = Trace {
-        variables: p.system.variables.clone(),
-        data: sim.states.iter().flatten().copied().collect(),
-    };
+    let trace = Trace::from_rows(p.system.variables().to_vec(), &sim.states)?;
     // A full run has len(φ) + 1 states: enough for every checked part of φ at its step
     // and for every reported definition (the parser rejects unused definitions, so each
     // is part of φ and looks at most len(φ) steps ahead).

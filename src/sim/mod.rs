@@ -73,6 +73,10 @@ pub enum SimError {
         /// Entries given.
         found: usize,
     },
+    /// The run's states are not a trace (a state became NaN or infinite: the closed loop
+    /// diverged).
+    #[error("the run's states: {0}")]
+    Trace(#[from] crate::stl::TraceError),
     /// A step problem could not be built.
     #[error(transparent)]
     Mpc(#[from] crate::mpc::MpcError),

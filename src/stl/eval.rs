@@ -124,10 +124,10 @@ fn check(f: &Formula, trace: &Trace, t: usize) -> Result<usize, EvalError> {
         stack.extend(g.children());
     }
     let need_vars = f.variable_count();
-    if need_vars > trace.variables.len() {
+    if need_vars > trace.variables().len() {
         return Err(EvalError::VariableCountMismatch {
             need: need_vars,
-            have: trace.variables.len(),
+            have: trace.variables().len(),
         });
     }
     let len = f.horizon();
@@ -185,8 +185,8 @@ fn signal(f: &Formula, trace: &Trace, offset: usize, count: usize, mode: Mode) -
             } else {
                 1.0
             };
-            let n = trace.variables.len();
-            trace.data[offset * n..(offset + count) * n]
+            let n = trace.variables().len();
+            trace.data()[offset * n..(offset + count) * n]
                 .chunks_exact(n)
                 .enumerate()
                 .map(|(k, x)| {

@@ -4,12 +4,39 @@
 use serde::{Deserialize, Serialize};
 
 /// A discrete-time trace: `data[t * variables.len() + i]` is variable `i` at step `t`.
+///
+/// Built only by [`Trace::new`], [`Trace::from_rows`] or [`Trace::from_csv`], so it always
+/// has at least one variable, whole rows and finite samples; deserialising goes through
+/// [`Trace::new`] too:
+///
+/// ```
+/// use riskstl::stl::Trace;
+/// let ok: Trace = serde_json::from_str(r#"{"variables": ["x"], "data": [1, 2]}"#).unwrap();
+/// assert_eq!(ok.len(), 2);
+/// let e = serde_json::from_str::<Trace>(r#"{"variables": ["x", "y"], "data": [1, 2, 3]}"#);
+/// assert!(e.unwrap_err().to_string().contains("3 values do not fill rows of 2 variables"));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "TraceFields")]
 pub struct Trace {
     /// Column names.
-    pub variables: Vec<String>,
+    variables: Vec<String>,
     /// Row-major samples.
-    pub data: Vec<f64>,
+    data: Vec<f64>,
+}
+
+/// The serialised form of a [`Trace`], validated by [`Trace::new`] on the way in.
+#[derive(Deserialize)]
+struct TraceFields {
+    variables: Vec<String>,
+    data: Vec<f64>,
+}
+
+impl TryFrom<TraceFields> for Trace {
+    type Error = TraceError;
+    fn try_from(f: TraceFields) -> Result<Self, TraceError> {
+        Trace::new(f.variables, f.data)
+    }
 }
 
 /// Why a trace could not be built.
@@ -116,7 +143,7 @@ impl Trace {
     /// use riskstl::stl::Trace;
     /// let csv = "t,y,x\n0,1,2\n0.1,3,4\n";
     /// let tr = Trace::from_csv(csv, &["x".to_string(), "y".to_string()]).unwrap();
-    /// assert_eq!(tr.data, vec![2.0, 1.0, 4.0, 3.0]);
+    /// assert_eq!(tr.data(), [2.0, 1.0, 4.0, 3.0]);
     /// ```
     ///
     /// # Errors
@@ -179,6 +206,16 @@ impl Trace {
             }
         }
         Trace::new(variables.to_vec(), data)
+    }
+
+    /// Column names.
+    pub fn variables(&self) -> &[String] {
+        &self.variables
+    }
+
+    /// Row-major samples: `data()[t * variables().len() + i]` is variable `i` at step `t`.
+    pub fn data(&self) -> &[f64] {
+        &self.data
     }
 
     /// Number of steps.

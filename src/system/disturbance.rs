@@ -39,11 +39,11 @@ pub enum NoiseModel {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {
     /// Mean `W̄`.
-    pub mean: DVector<f64>,
+    mean: DVector<f64>,
     /// Covariance `Σ_W`.
-    pub cov: DMatrix<f64>,
+    cov: DMatrix<f64>,
     /// Family.
-    pub model: NoiseModel,
+    model: NoiseModel,
 }
 
 impl Disturbance {
@@ -89,6 +89,21 @@ impl Disturbance {
             _ => {}
         }
         Ok(Disturbance { mean, cov, model })
+    }
+
+    /// Mean `W̄` (one entry per state).
+    pub fn mean(&self) -> &DVector<f64> {
+        &self.mean
+    }
+
+    /// Covariance `Σ_W` (symmetric positive semidefinite, `n × n`).
+    pub fn cov(&self) -> &DMatrix<f64> {
+        &self.cov
+    }
+
+    /// Distribution family.
+    pub fn model(&self) -> &NoiseModel {
+        &self.model
     }
 
     /// The empirical distribution of `samples` (resampled uniformly); mean and covariance

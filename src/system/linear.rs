@@ -32,19 +32,19 @@ pub enum SystemError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearSystem {
     /// State names (formula variables).
-    pub variables: Vec<String>,
+    variables: Vec<String>,
     /// Input names.
-    pub inputs: Vec<String>,
+    inputs: Vec<String>,
     /// `A_t`; one entry means time-invariant, otherwise the last entry holds after the end.
-    pub a: Vec<DMatrix<f64>>,
+    a: Vec<DMatrix<f64>>,
     /// `B_t`, same convention.
-    pub b: Vec<DMatrix<f64>>,
+    b: Vec<DMatrix<f64>>,
     /// Step in seconds.
-    pub dt: f64,
+    dt: f64,
     /// Box bounds per state (may be infinite).
-    pub state_bounds: Vec<(f64, f64)>,
+    state_bounds: Vec<(f64, f64)>,
     /// Box bounds per input (may be infinite).
-    pub input_bounds: Vec<(f64, f64)>,
+    input_bounds: Vec<(f64, f64)>,
 }
 
 /// Errors unless every entry of `m` is finite; `what` names the matrix in the message.
@@ -202,6 +202,12 @@ impl LinearSystem {
         Ok(self)
     }
 
+    /// The same system with every state bound open (`(-∞, ∞)`).
+    pub fn without_state_bounds(mut self) -> Self {
+        self.state_bounds = vec![(f64::NEG_INFINITY, f64::INFINITY); self.n_states()];
+        self
+    }
+
     /// Replace the input bounds (one `(lower, upper)` per input; infinities allowed).
     ///
     /// # Errors
@@ -210,6 +216,43 @@ impl LinearSystem {
         check_bounds("input_bounds", &bounds, self.n_inputs())?;
         self.input_bounds = bounds;
         Ok(self)
+    }
+
+    /// State names (formula variables), one per state.
+    pub fn variables(&self) -> &[String] {
+        &self.variables
+    }
+
+    /// Input names, one per input.
+    pub fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+
+    /// The list `A_0, A_1, …` (at least one entry, each `n × n`; the last holds after the
+    /// end). [`a_at`](Self::a_at) reads step `t`.
+    pub fn a_matrices(&self) -> &[DMatrix<f64>] {
+        &self.a
+    }
+
+    /// The list `B_0, B_1, …` (at least one entry, each `n × m`; the last holds after the
+    /// end). [`b_at`](Self::b_at) reads step `t`.
+    pub fn b_matrices(&self) -> &[DMatrix<f64>] {
+        &self.b
+    }
+
+    /// Step in seconds (finite, positive).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Box bounds per state, `(lower, upper)` (infinite when unbounded).
+    pub fn state_bounds(&self) -> &[(f64, f64)] {
+        &self.state_bounds
+    }
+
+    /// Box bounds per input, `(lower, upper)` (infinite when unbounded).
+    pub fn input_bounds(&self) -> &[(f64, f64)] {
+        &self.input_bounds
     }
 
     /// Number of states.

@@ -19,9 +19,9 @@
 //! let sys = paper_agents().unwrap();
 //! let w = paper_disturbance().unwrap();
 //! // Position variance one step after a known state is zero, velocity variance 0.005.
-//! let p = sys.prediction_covariance(&w.cov, 0, 1).unwrap();
+//! let p = sys.prediction_covariance(w.cov(), 0, 1).unwrap();
 //! assert_eq!((p[(0, 0)], p[(2, 2)]), (0.0, 0.005));
-//! let xs = sys.mean_trajectory(&DVector::zeros(8), &[DVector::from_element(4, 1.0)], &w.mean)
+//! let xs = sys.mean_trajectory(&DVector::zeros(8), &[DVector::from_element(4, 1.0)], w.mean())
 //!     .unwrap();
 //! assert!((xs[1][0] - 0.005).abs() < 1e-15); // x1 = a dt^2 / 2
 //! ```

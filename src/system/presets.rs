@@ -22,7 +22,7 @@ use nalgebra::DMatrix;
 /// # Example
 /// ```
 /// let di = riskstl::system::presets::double_integrator_2d(0.1).unwrap();
-/// assert_eq!(di.variables, ["x", "y", "vx", "vy"]);
+/// assert_eq!(di.variables(), ["x", "y", "vx", "vy"]);
 /// assert_eq!(di.a_at(0)[(0, 2)], 0.1);
 /// ```
 pub fn double_integrator_2d(dt: f64) -> Result<LinearSystem, SystemError> {
@@ -93,30 +93,38 @@ fn names(list: &[&str]) -> Vec<String> {
 /// use riskstl::system::presets::{double_integrator_2d, stack};
 /// let di = double_integrator_2d(0.1).unwrap();
 /// let sys = stack(&[("1", di.clone()), ("2", di)]).unwrap();
-/// assert_eq!(sys.variables, ["x1", "y1", "vx1", "vy1", "x2", "y2", "vx2", "vy2"]);
-/// assert_eq!(sys.inputs, ["ax1", "ay1", "ax2", "ay2"]);
+/// assert_eq!(sys.variables(), ["x1", "y1", "vx1", "vy1", "x2", "y2", "vx2", "vy2"]);
+/// assert_eq!(sys.inputs(), ["ax1", "ay1", "ax2", "ay2"]);
 /// ```
 pub fn stack(parts: &[(&str, LinearSystem)]) -> Result<LinearSystem, SystemError> {
     let Some((_, first)) = parts.first() else {
         return Err(SystemError::Invalid("stack: no systems".into()));
     };
-    let dt = first.dt;
+    let dt = first.dt();
     let (mut vars, mut inputs) = (Vec::new(), Vec::new());
     let (mut sb, mut ib) = (Vec::new(), Vec::new());
     for (suffix, sys) in parts {
-        if sys.dt != dt {
+        if sys.dt() != dt {
             return Err(SystemError::Invalid(format!(
                 "stack: agent \"{suffix}\" has dt = {}, the first has {dt}",
-                sys.dt
+                sys.dt()
             )));
         }
-        vars.extend(sys.variables.iter().map(|v| format!("{v}{suffix}")));
-        inputs.extend(sys.inputs.iter().map(|v| format!("{v}{suffix}")));
-        sb.extend_from_slice(&sys.state_bounds);
-        ib.extend_from_slice(&sys.input_bounds);
+        vars.extend(sys.variables().iter().map(|v| format!("{v}{suffix}")));
+        inputs.extend(sys.inputs().iter().map(|v| format!("{v}{suffix}")));
+        sb.extend_from_slice(sys.state_bounds());
+        ib.extend_from_slice(sys.input_bounds());
     }
-    let len_a = parts.iter().map(|(_, s)| s.a.len()).max().unwrap_or(1);
-    let len_b = parts.iter().map(|(_, s)| s.b.len()).max().unwrap_or(1);
+    let len_a = parts
+        .iter()
+        .map(|(_, s)| s.a_matrices().len())
+        .max()
+        .unwrap_or(1);
+    let len_b = parts
+        .iter()
+        .map(|(_, s)| s.b_matrices().len())
+        .max()
+        .unwrap_or(1);
     let a = (0..len_a)
         .map(|t| block_diag(parts.iter().map(|(_, s)| s.a_at(t))))
         .collect();

@@ -38,8 +38,8 @@ impl Disturbance {
     /// A sampler seeded with `seed`.
     ///
     /// # Errors
-    /// [`SystemError`] when the disturbance is invalid (its fields are public, so it is
-    /// validated again here, see [`Disturbance::new`]).
+    /// [`SystemError`] if the covariance has no square root; a [`Disturbance`] can only be
+    /// built validated ([`Disturbance::new`]), so in practice this does not happen.
     ///
     /// # Example
     /// ```
@@ -50,22 +50,21 @@ impl Disturbance {
     /// assert_eq!(a.sample()[0], 0.0); // no noise on positions
     /// ```
     pub fn sampler(&self, seed: u64) -> Result<DisturbanceSampler, SystemError> {
-        let checked = Disturbance::new(self.mean.clone(), self.cov.clone(), self.model.clone())?;
-        let kind = match &checked.model {
+        let kind = match self.model() {
             NoiseModel::Gaussian => Kind::Gaussian,
             NoiseModel::StudentT { nu } => Kind::StudentT { nu: *nu },
             NoiseModel::Uniform => Kind::Uniform,
             NoiseModel::Empirical { samples } => {
-                Kind::Empirical(empirical_vectors(samples, Some(checked.dim()))?)
+                Kind::Empirical(empirical_vectors(samples, Some(self.dim()))?)
             }
         };
         let factor = match kind {
-            Kind::Empirical(_) => DMatrix::zeros(checked.dim(), 0),
-            _ => psd_factor(&checked.cov)?,
+            Kind::Empirical(_) => DMatrix::zeros(self.dim(), 0),
+            _ => psd_factor(self.cov())?,
         };
         Ok(DisturbanceSampler {
             rng: ChaCha8Rng::seed_from_u64(seed),
-            mean: checked.mean,
+            mean: self.mean().clone(),
             factor,
             kind,
             spare_normal: None,

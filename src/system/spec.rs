@@ -190,8 +190,8 @@ impl SystemSpec {
     ///   "disturbance": { "cov": [[0, 0], [0, 0.01]], "distribution": {"student-t": {"nu": 3}} }
     /// }"#).unwrap();
     /// let (sys, w) = spec.build().unwrap();
-    /// assert_eq!(sys.inputs, ["u1"]);
-    /// assert_eq!(w.unwrap().cov[(1, 1)], 0.01);
+    /// assert_eq!(sys.inputs(), ["u1"]);
+    /// assert_eq!(w.unwrap().cov()[(1, 1)], 0.01);
     /// ```
     pub fn build(&self) -> Result<(LinearSystem, Option<Disturbance>), SystemError> {
         let n = self.variables.len();
@@ -248,33 +248,33 @@ impl SystemSpec {
             }
         };
         let all_open = |b: &[(f64, f64)]| b.iter().all(|x| bound(x).is_none());
-        let (a, a_t) = if sys.a.len() == 1 {
-            (Some(rows(&sys.a[0])), None)
+        let (a, a_t) = if sys.a_matrices().len() == 1 {
+            (Some(rows(&sys.a_matrices()[0])), None)
         } else {
-            (None, Some(sys.a.iter().map(rows).collect()))
+            (None, Some(sys.a_matrices().iter().map(rows).collect()))
         };
-        let (b, b_t) = if sys.b.len() == 1 {
-            (Some(rows(&sys.b[0])), None)
+        let (b, b_t) = if sys.b_matrices().len() == 1 {
+            (Some(rows(&sys.b_matrices()[0])), None)
         } else {
-            (None, Some(sys.b.iter().map(rows).collect()))
+            (None, Some(sys.b_matrices().iter().map(rows).collect()))
         };
         SystemSpec {
-            variables: sys.variables.clone(),
-            inputs: Some(sys.inputs.clone()),
+            variables: sys.variables().to_vec(),
+            inputs: Some(sys.inputs().to_vec()),
             a,
             b,
             a_t,
             b_t,
-            dt: sys.dt,
+            dt: sys.dt(),
             continuous: false,
-            state_bounds: (!all_open(&sys.state_bounds))
-                .then(|| sys.state_bounds.iter().map(bound).collect()),
-            input_bounds: (!all_open(&sys.input_bounds))
-                .then(|| sys.input_bounds.iter().map(bound).collect()),
+            state_bounds: (!all_open(sys.state_bounds()))
+                .then(|| sys.state_bounds().iter().map(bound).collect()),
+            input_bounds: (!all_open(sys.input_bounds()))
+                .then(|| sys.input_bounds().iter().map(bound).collect()),
             disturbance: disturbance.map(|d| DisturbanceSpec {
-                mean: Some(d.mean.iter().copied().collect()),
-                cov: Some(rows(&d.cov)),
-                distribution: match &d.model {
+                mean: Some(d.mean().iter().copied().collect()),
+                cov: Some(rows(d.cov())),
+                distribution: match d.model() {
                     NoiseModel::Gaussian => DistributionSpec::Gaussian,
                     NoiseModel::StudentT { nu } => DistributionSpec::StudentT { nu: *nu },
                     NoiseModel::Uniform => DistributionSpec::Uniform,
@@ -336,12 +336,12 @@ impl DisturbanceSpec {
             let mean = self
                 .mean
                 .as_ref()
-                .map_or(Ok(d.mean.clone()), |m| self.mean_vec(m, n))?;
+                .map_or(Ok(d.mean().clone()), |m| self.mean_vec(m, n))?;
             let cov = match &self.cov {
                 Some(c) => matrix("disturbance.cov", c, n, Some(n), "one per variable")?,
-                None => d.cov.clone(),
+                None => d.cov().clone(),
             };
-            return Disturbance::new(mean, cov, d.model);
+            return Disturbance::new(mean, cov, d.model().clone());
         }
         let mean = match &self.mean {
             Some(m) => self.mean_vec(m, n)?,

@@ -97,7 +97,7 @@ fn formula_span(s: &Scenario) -> Option<super::convert::ErrorSpan> {
     let (system, _, _) = crate::scenario::build::stacked_system(&s.agents, s.model_step).ok()?;
     let opts = crate::stl::ParseOptions {
         dt: s.control_period,
-        variables: Some(system.variables),
+        variables: Some(system.variables().to_vec()),
         ..crate::stl::ParseOptions::default()
     };
     crate::stl::parse(&s.formula, &opts)

@@ -309,15 +309,16 @@ impl Gen {
 
 /// `x_{t+1} = x_t + u_t` in `n` dimensions with the given boxes.
 pub fn integrator(n: usize, state: (f64, f64), input: (f64, f64)) -> LinearSystem {
-    LinearSystem {
-        variables: (0..n).map(|i| format!("x{i}")).collect(),
-        inputs: (0..n).map(|i| format!("u{i}")).collect(),
-        a: vec![nalgebra::DMatrix::identity(n, n)],
-        b: vec![nalgebra::DMatrix::identity(n, n)],
-        dt: 1.0,
-        state_bounds: vec![state; n],
-        input_bounds: vec![input; n],
-    }
+    LinearSystem::new(
+        (0..n).map(|i| format!("x{i}")).collect(),
+        (0..n).map(|i| format!("u{i}")).collect(),
+        nalgebra::DMatrix::identity(n, n),
+        nalgebra::DMatrix::identity(n, n),
+        1.0,
+    )
+    .and_then(|s| s.with_state_bounds(vec![state; n]))
+    .and_then(|s| s.with_input_bounds(vec![input; n]))
+    .expect("valid integrator")
 }
 
 /// A predicate `c x_i + k >= 0`.

@@ -43,18 +43,11 @@ pub fn paper_system() -> LinearSystem {
     let names = ["x1", "y1", "x2", "y2", "vx1", "vy1", "vx2", "vy2"];
     let mut state_bounds = vec![(-5.0, 5.0); 4];
     state_bounds.extend([(-3.0, 3.0); 4]);
-    LinearSystem {
-        variables: names.iter().map(|s| s.to_string()).collect(),
-        inputs: ["ax1", "ay1", "ax2", "ay2"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        a: vec![a],
-        b: vec![b],
-        dt: DT,
-        state_bounds,
-        input_bounds: vec![(-2.0, 2.0); 4],
-    }
+    let inputs = ["ax1", "ay1", "ax2", "ay2"].map(String::from).to_vec();
+    LinearSystem::new(names.map(String::from).to_vec(), inputs, a, b, DT)
+        .and_then(|s| s.with_state_bounds(state_bounds))
+        .and_then(|s| s.with_input_bounds(vec![(-2.0, 2.0); 4]))
+        .expect("the paper's system is valid")
 }
 
 /// Margin stand-in per absolute step for a predicate over `n_pos` positions.

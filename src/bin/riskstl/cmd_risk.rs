@@ -78,23 +78,23 @@ pub fn tighten(args: &TightenArgs) -> Result<(), CliError> {
     let (sys, w) = load_system(&args.system)?;
     // Margins are per system step: a formula at another dt would be mis-scaled.
     if let Some(d) = args.dt {
-        if (d - sys.dt).abs() > 1e-9 * sys.dt.abs() {
+        if (d - sys.dt()).abs() > 1e-9 * sys.dt().abs() {
             return Err(CliError::user(format!(
                 "--dt {d} differs from the system's dt {} ({}): the margins are computed per \
                  system step; leave --dt out or discretise the system at dt {d}",
-                sys.dt,
+                sys.dt(),
                 args.system.display()
             )));
         }
     }
-    let dt = sys.dt;
-    let formula = read_formula(&args.formula, &sys.variables, dt)?;
+    let dt = sys.dt();
+    let formula = read_formula(&args.formula, sys.variables(), dt)?;
     let samples = usize::try_from(args.samples)
         .map_err(|_| CliError::user(format!("--samples {}: too many", args.samples)))?;
     let settings = TighteningSettings {
         method: args.measure.clone(),
         default_delta: args.delta,
-        saturate_after_steps: args.saturate_after.map(|s| (s / sys.dt).round() as usize),
+        saturate_after_steps: args.saturate_after.map(|s| (s / sys.dt()).round() as usize),
         seed: args.seed,
         samples,
     };
@@ -102,7 +102,7 @@ pub fn tighten(args: &TightenArgs) -> Result<(), CliError> {
         .then(|| Progress::spinner("sampling disturbances", false));
     let out = tighten_formula(&formula, &sys, &w, &settings, 0).map_err(risk_err)?;
     drop(spinner);
-    let text = out.formula.display_with(&sys.variables, dt).to_string();
+    let text = out.formula.display_with(sys.variables(), dt).to_string();
     // Serialised straight from the result (no JSON value tree: a million margins stay a
     // few tens of MB). The text cannot carry margin vectors; the AST (with them) can be
     // fed back.
@@ -132,11 +132,9 @@ fn load_runs(path: &Path) -> Result<(Vec<String>, Vec<Trace>), CliError> {
                 run[t].len()
             )));
         }
-        let data = run.into_iter().flatten().collect();
-        out.push(Trace {
-            variables: f.variables.clone(),
-            data,
-        });
+        let trace = Trace::new(f.variables.clone(), run.into_iter().flatten().collect())
+            .map_err(|e| CliError::user(format!("{}: run {r}: {e}", path.display())))?;
+        out.push(trace);
     }
     Ok((f.variables, out))
 }

@@ -62,8 +62,8 @@ fn check(scenario: &Path) -> Result<(), CliError> {
     print_json(&serde_json::json!({
         "ok": true,
         "name": p.scenario.name,
-        "variables": sim.system.variables,
-        "inputs": sim.system.inputs,
+        "variables": sim.system.variables(),
+        "inputs": sim.system.inputs(),
         "len": mpc.steps,
         "control_steps": mpc.steps,
         "model_steps_per_control_step": sim.ratio,

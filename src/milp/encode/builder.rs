@@ -217,7 +217,7 @@ impl<'p> Encoder<'p> {
         let sys = self.p.system;
         let (n, m) = (sys.n_states(), sys.n_inputs());
         let t0 = self.t0;
-        let input_box: Vec<Iv> = sys.input_bounds.clone();
+        let input_box: Vec<Iv> = sys.input_bounds().to_vec();
         let mut boxes: Vec<Vec<Iv>> = self
             .p
             .past
@@ -232,7 +232,7 @@ impl<'p> Encoder<'p> {
                 &prev,
                 &input_box,
                 self.p.offset,
-                &sys.state_bounds,
+                sys.state_bounds(),
             );
             if empty {
                 self.mark_infeasible("reachable set and state box are disjoint");
@@ -246,7 +246,7 @@ impl<'p> Encoder<'p> {
                     let (lo, hi) = if t <= t0 {
                         (self.p.past[t][i], self.p.past[t][i])
                     } else {
-                        sys.state_bounds[i]
+                        sys.state_bounds()[i]
                     };
                     self.var(format!("x[{t}][{i}]"), VarKind::Continuous, lo, hi, val)
                 })
@@ -257,7 +257,7 @@ impl<'p> Encoder<'p> {
             let row: Vec<usize> = (0..m)
                 .map(|j| {
                     let val = trace.map_or(0.0, |(_, us)| us[t - t0][j]);
-                    let (lo, hi) = sys.input_bounds[j];
+                    let (lo, hi) = sys.input_bounds()[j];
                     self.var(format!("u[{t}][{j}]"), VarKind::Continuous, lo, hi, val)
                 })
                 .collect();
@@ -374,18 +374,18 @@ fn check_system(p: &HorizonProblem<'_>) -> Result<(), MilpError> {
     let sys = p.system;
     let (n, m) = (sys.n_states(), sys.n_inputs());
     let bad = |s: &str| Err(MilpError::Encoding(s.to_string()));
-    if sys.a.is_empty() || sys.b.is_empty() {
+    if sys.a_matrices().is_empty() || sys.b_matrices().is_empty() {
         return bad("system has no A or B matrix");
     }
     if sys
-        .a
+        .a_matrices()
         .iter()
         .any(|a| a.nrows() != n || a.ncols() != n || a.iter().any(|v| !v.is_finite()))
     {
         return bad("an A matrix is not n x n or has a non-finite entry");
     }
     if sys
-        .b
+        .b_matrices()
         .iter()
         .any(|b| b.nrows() != n || b.ncols() != m || b.iter().any(|v| !v.is_finite()))
     {
@@ -397,7 +397,7 @@ fn check_system(p: &HorizonProblem<'_>) -> Result<(), MilpError> {
                 .iter()
                 .all(|&(l, h)| finite_or_inf(l) && finite_or_inf(h) && l <= h)
     };
-    if !bounds_ok(&sys.state_bounds, n) || !bounds_ok(&sys.input_bounds, m) {
+    if !bounds_ok(sys.state_bounds(), n) || !bounds_ok(sys.input_bounds(), m) {
         return bad("state or input bounds have the wrong length, NaN, or lower > upper");
     }
     if p.past.is_empty()

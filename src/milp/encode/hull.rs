@@ -186,7 +186,7 @@ impl Encoder<'_> {
         }
         for row in &self.input_vars {
             for (j, &v) in row.iter().enumerate() {
-                let (lo, hi) = self.p.system.input_bounds[j];
+                let (lo, hi) = self.p.system.input_bounds()[j];
                 cols.push((v, lo, hi));
             }
         }
