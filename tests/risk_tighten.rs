@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use riskstl::risk::gaussian::normal_quantile;
 use riskstl::risk::{tighten, RiskError, TighteningMethod, TighteningSettings};
 use riskstl::stl::{parse, Formula, Interval, ParseOptions, Predicate};
-use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
+use riskstl::system::{Disturbance, LinearSystem, NoiseModel, SystemError};
 
 fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate {
     Predicate {
@@ -308,12 +308,13 @@ fn bad_input_is_an_error() {
     assert!(tighten(&out_of_range, &sys, &w, &s, 0).is_err());
     let w2 = noise(vec![0.0, 0.0], DMatrix::identity(2, 2));
     assert!(tighten(&p, &sys, &w2, &s, 0).is_err());
-    let not_psd = noise(vec![0.0], DMatrix::from_element(1, 1, -1.0));
-    let emp = TighteningSettings {
-        method: TighteningMethod::Empirical,
-        ..Default::default()
-    };
-    assert!(tighten(&p, &sys, &not_psd, &emp, 0).is_err());
+    // a variance of -1 cannot even be built into a disturbance (private fields, issue 14)
+    let not_psd = Disturbance::new(
+        DVector::zeros(1),
+        DMatrix::from_element(1, 1, -1.0),
+        NoiseModel::Gaussian,
+    );
+    assert!(matches!(not_psd, Err(SystemError::NotPsd(_))));
     let long = Formula::Always(
         Interval {
             a: 0,
