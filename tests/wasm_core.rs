@@ -55,10 +55,7 @@ fn parse_and_robustness_by_hand() {
     assert_eq!(spec.formula.horizon(), 2);
     // Columns follow first appearance: y then x; rows (y, x) = (0,0), (3,1), (5,1).
     assert_eq!(spec.variables, vec!["y".to_string(), "x".to_string()]);
-    let trace = Trace {
-        variables: spec.variables.clone(),
-        data: vec![0.0, 0.0, 3.0, 1.0, 5.0, 1.0],
-    };
+    let trace = Trace::new(spec.variables.clone(), vec![0.0, 0.0, 3.0, 1.0, 5.0, 1.0]).unwrap();
     assert_eq!(robustness(&spec.formula, &trace, 0).unwrap(), 2.0);
     assert!(satisfied(&spec.formula, &trace, 0).unwrap());
 }
