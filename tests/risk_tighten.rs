@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use riskstl::risk::gaussian::normal_quantile;
 use riskstl::risk::{tighten, RiskError, TighteningMethod, TighteningSettings};
 use riskstl::stl::{parse, Formula, Interval, ParseOptions, Predicate};
-use riskstl::system::{Disturbance, LinearSystem, NoiseModel};
+use riskstl::system::{Disturbance, LinearSystem, NoiseModel, SystemError};
 
 fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate {
     Predicate {
@@ -19,15 +19,9 @@ fn pred(coeffs: &[(usize, f64)], constant: f64, delta: Option<f64>) -> Predicate
 
 fn system(a: Vec<DMatrix<f64>>, names: &[&str], dt: f64) -> LinearSystem {
     let n = names.len();
-    LinearSystem {
-        variables: names.iter().map(|s| s.to_string()).collect(),
-        inputs: vec!["u".into()],
-        b: vec![DMatrix::from_element(n, 1, 1.0)],
-        a,
-        dt,
-        state_bounds: vec![],
-        input_bounds: vec![],
-    }
+    let variables = names.iter().map(|s| s.to_string()).collect();
+    let b = vec![DMatrix::from_element(n, 1, 1.0)];
+    LinearSystem::time_varying(variables, vec!["u".into()], a, b, dt).expect("valid")
 }
 
 fn scalar(a: f64) -> LinearSystem {
@@ -35,11 +29,7 @@ fn scalar(a: f64) -> LinearSystem {
 }
 
 fn noise(mean: Vec<f64>, cov: DMatrix<f64>) -> Disturbance {
-    Disturbance {
-        mean: DVector::from_vec(mean),
-        cov,
-        model: NoiseModel::Gaussian,
-    }
+    Disturbance::new(DVector::from_vec(mean), cov, NoiseModel::Gaussian).expect("valid")
 }
 
 fn until(a: usize, b: usize, l: Formula, r: Formula) -> Formula {
@@ -208,7 +198,7 @@ fn margin_equals_lemma_1_norm_on_double_integrator() {
         for j in 0..k {
             let mut blk = av.clone();
             for _ in 0..(k - 1 - j) {
-                blk = sys.a[0].transpose() * blk;
+                blk = sys.a_matrices()[0].transpose() * blk;
             }
             norm2 += (0..4).map(|i| var[i] * blk[i] * blk[i]).sum::<f64>();
         }
@@ -318,12 +308,13 @@ fn bad_input_is_an_error() {
     assert!(tighten(&out_of_range, &sys, &w, &s, 0).is_err());
     let w2 = noise(vec![0.0, 0.0], DMatrix::identity(2, 2));
     assert!(tighten(&p, &sys, &w2, &s, 0).is_err());
-    let not_psd = noise(vec![0.0], DMatrix::from_element(1, 1, -1.0));
-    let emp = TighteningSettings {
-        method: TighteningMethod::Empirical,
-        ..Default::default()
-    };
-    assert!(tighten(&p, &sys, &not_psd, &emp, 0).is_err());
+    // a variance of -1 cannot even be built into a disturbance (private fields, issue 14)
+    let not_psd = Disturbance::new(
+        DVector::zeros(1),
+        DMatrix::from_element(1, 1, -1.0),
+        NoiseModel::Gaussian,
+    );
+    assert!(matches!(not_psd, Err(SystemError::NotPsd(_))));
     let long = Formula::Always(
         Interval {
             a: 0,

@@ -25,6 +25,7 @@ pub mod problem;
 pub mod report;
 pub mod seed;
 pub mod shard;
+pub(crate) mod shard_file;
 pub mod stats;
 pub mod sweep;
 pub mod sweep_shard;
@@ -77,6 +78,10 @@ pub enum SimError {
         /// Entries given.
         found: usize,
     },
+    /// The run's states are not a trace (a state became NaN or infinite: the closed loop
+    /// diverged).
+    #[error("the run's states: {0}")]
+    Trace(#[from] crate::stl::TraceError),
     /// A step problem could not be built.
     #[error(transparent)]
     Mpc(#[from] crate::mpc::MpcError),
