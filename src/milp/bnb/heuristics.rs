@@ -10,18 +10,22 @@
 //! infeasible, or its bound reaches the incumbent.
 //!
 //! The *feasibility pump* (Fischetti, Glover & Lodi, "The feasibility pump", Math.
-//! Program. 104, 2005) runs at the root when nothing else found a point: it alternates
-//! between rounding the binaries of an LP point, `x̃ = round(x*)`, and the LP point
-//! nearest to that rounding in the L1 distance `Δ(x, x̃) = Σ_{x̃_j = l_j} (x_j − l_j) +
-//! Σ_{x̃_j = u_j} (u_j − x_j)`, a linear objective over the same rows. It stops when the
-//! LP point is integral on the binaries. A rounding that repeats is broken by flipping
-//! the binaries farthest from their LP values (the paper's `T` flips), a longer cycle by
-//! the paper's random perturbation. The original objective enters as `α·c` with `α`
-//! decaying by 0.9 per round (the objective feasibility pump of Achterberg & Berthold,
-//! "Improving the feasibility pump", Discrete Optim. 4, 2007), so points of Σ|u| problems
-//! are not arbitrary. The pump's LPs are warm-started from the root basis on a copy of
-//! the simplex; its random choices come from a fixed seed, so a solve is reproducible.
-//! A found point's continuous part is re-optimised by fix-and-solve.
+//! Program. 104, 2005) runs at the root when nothing else found a point. It
+//! alternates between rounding the binaries of an LP point, `x̃ = round(x*)`, and the LP
+//! point nearest to that rounding in the L1 distance `Δ(x, x̃) = Σ_{x̃_j = l_j} (x_j −
+//! l_j) + Σ_{x̃_j = u_j} (u_j − x_j)`, a linear objective over the same rows. It stops
+//! when the LP point is integral on the binaries. A rounding that repeats is broken by
+//! flipping the binaries farthest from their LP values (the paper's `T` flips), a longer
+//! cycle by the paper's random perturbation. The rounding is *propagation rounding*
+//! ([`Search::propagation_round`]), and a rounding without conflict is completed by
+//! fix-and-solve at once. The distance objective carries the objective feasibility
+//! pump's `α·c` term (Achterberg & Berthold, "Improving the feasibility pump", Discrete
+//! Optim. 4, 2007; `α` decays by 0.9 per round). It gives up after 8 rounds without a
+//! closer LP point (3 on problems with an objective). The pump's LPs are warm-started
+//! from the root basis on a copy of the simplex; its random choices come from a fixed
+//! seed, so a solve is reproducible.
+//!
+//! Nodes without an incumbent also try propagation rounding followed by fix-and-solve.
 
 use super::super::conic::LpOutcome;
 use super::super::propagate::{propagate, propagate_from};
@@ -31,6 +35,10 @@ use crate::milp::simplex::SimplexOutcome;
 
 /// Pump rounds without a closer LP point after which the pump gives up.
 const PUMP_STALL: usize = 8;
+/// The same on problems with an objective, where the branch and bound finds points too:
+/// a failing pump costs about four LPs there, not ten (measured on the STL suite's Σ|u|
+/// instances, where it found no point, and on the paper's MPC steps, where it does).
+const PUMP_STALL_OBJECTIVE: usize = 3;
 
 impl Search<'_> {
     /// Run the heuristics from relaxation point `x` of the node box `[lo, hi]`.
@@ -99,6 +107,11 @@ impl Search<'_> {
         let mut history: Vec<Vec<bool>> = vec![up.clone()];
         let mut cost = vec![0.0; n];
         let (mut best_dist, mut stall) = (f64::INFINITY, 0);
+        let stall_limit = if norm > 0.0 {
+            PUMP_STALL_OBJECTIVE
+        } else {
+            PUMP_STALL
+        };
         for _ in 0..rounds {
             if self.timed_out {
                 return false;
@@ -128,7 +141,7 @@ impl Search<'_> {
                 }
                 _ => return false,
             };
-            // Stall: no round in the last `PUMP_STALL` brought the LP point closer.
+            // Stall: no round in the last `stall_limit` brought the LP point closer.
             let dist: f64 = bins
                 .iter()
                 .enumerate()
@@ -138,7 +151,7 @@ impl Search<'_> {
                 (best_dist, stall) = (dist, 0);
             } else {
                 stall += 1;
-                if stall >= PUMP_STALL {
+                if stall >= stall_limit {
                     return false;
                 }
             }
