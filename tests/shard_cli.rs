@@ -244,6 +244,16 @@ fn merge_rejects_shards_that_do_not_belong_together() {
     bad[1] = &bad_flags;
     let bad = write_lines(&dir, "bad.jsonl", &bad);
     fails_with(&merge(&[&a[0], &bad]), "line 2: \"d\" must be");
+    // a header whose run shape was changed (the hash covers only the scenario)
+    let shape = lines[0].replacen("\"subformulas\":[", "\"subformulas\":[\"extra\",", 1);
+    assert_ne!(shape, lines[0]);
+    let mut t = lines.clone();
+    t[0] = &shape;
+    let t = write_lines(&dir, "shape.jsonl", &t);
+    fails_with(
+        &merge(&[&a[0], &t]),
+        "not shards of one experiment: run shape",
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -475,6 +485,16 @@ fn merge_rejects_sweep_shards_that_do_not_belong_together() {
     bad[1] = &bad_flags;
     let bad = write_lines(&dir, "bad.jsonl", &bad);
     fails_with(&merge(&[&a[0], &bad]), "line 2: \"v\" must be");
+    // a header whose run shape was changed (the hash covers only the scenario)
+    let units = lines[0].replacen("\"units\":[11,", "\"units\":[12,", 1);
+    assert_ne!(units, lines[0], "the corridor's avoid has 11 checked units");
+    let mut u = lines.clone();
+    u[0] = &units;
+    let u = write_lines(&dir, "units.jsonl", &u);
+    fails_with(
+        &merge(&[&a[0], &u]),
+        "checked units [11, 11, 11] vs [12, 11, 11]",
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

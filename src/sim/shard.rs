@@ -341,8 +341,11 @@ pub fn check_shards<R: BufRead>(
 ) -> Result<Vec<ShardReader<R>>, ShardError> {
     check_set("experiment", shards, |s| {
         let h = &s.header;
-        h.common
-            .set_key(s.name(), vec![("figure_runs", h.figure_runs.to_string())])
+        let more = vec![
+            ("figure_runs", h.figure_runs.to_string()),
+            ("run shape", format!("{:?} {:?}", h.subformulas, h.checks)),
+        ];
+        h.common.set_key(s.name(), more)
     })
 }
 

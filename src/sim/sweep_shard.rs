@@ -271,6 +271,7 @@ pub fn check_sweep_shards<R: BufRead>(
         let more = vec![
             ("definition", h.definition.clone()),
             ("deltas", format!("[{}]", deltas.join(","))),
+            ("checked units", format!("{:?}", h.units)),
         ];
         h.common.set_key(s.name(), more)
     })
