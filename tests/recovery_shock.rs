@@ -28,7 +28,8 @@ fn run_with_shock(i: usize, at: usize, shock: f64) -> (Vec<Vec<f64>>, Vec<Option
         let x = DVector::from_vec(states[t].clone());
         let next = mpc
             .system
-            .step(t, &x, &DVector::from_vec(record.input.clone()), &w);
+            .try_step(t, &x, &DVector::from_vec(record.input.clone()), &w)
+            .unwrap();
         states.push(next.iter().copied().collect());
         fallbacks.push(record.fallback);
     }

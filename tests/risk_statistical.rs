@@ -99,8 +99,8 @@ fn errors(sys: &LinearSystem, w: &[DVector<f64>], wbar: &DVector<f64>) -> Vec<DV
     let (mut x, mut xbar) = (x0.clone(), x0);
     let mut out = vec![DVector::zeros(4)];
     for (t, wt) in w.iter().enumerate() {
-        x = sys.step(t, &x, &input(t), wt);
-        xbar = sys.step(t, &xbar, &input(t), wbar);
+        x = sys.try_step(t, &x, &input(t), wt).unwrap();
+        xbar = sys.try_step(t, &xbar, &input(t), wbar).unwrap();
         out.push(&x - &xbar);
     }
     out
@@ -272,7 +272,7 @@ fn sampled_risk_agrees_with_closed_form() {
     // Exact moments by hand: x̄_{t+1} = A x̄ + B u + W̄, Σ_{t+1} = A Σ Aᵀ + Σ_W.
     let (mut means, mut covs) = (vec![x0.clone()], vec![DMatrix::zeros(4, 4)]);
     for t in 0..H {
-        means.push(sys.step(t, &means[t], &input(t), w.mean()));
+        means.push(sys.try_step(t, &means[t], &input(t), w.mean()).unwrap());
         covs.push(&sys.a_matrices()[0] * &covs[t] * sys.a_matrices()[0].transpose() + w.cov());
     }
     let moments = StateMoments {

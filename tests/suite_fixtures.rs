@@ -64,7 +64,7 @@ fn every_instance_is_a_deterministic_double_integrator_of_horizon_t() {
             let x = nalgebra::DVector::from_vec(vec![1.0, 2.0, 0.5, -0.25]);
             let u = nalgebra::DVector::from_vec(vec![0.5, -0.5]);
             let w = nalgebra::DVector::zeros(4);
-            let next = p.problem.system.step(0, &x, &u, &w);
+            let next = p.problem.system.try_step(0, &x, &u, &w).unwrap();
             assert_eq!(next.as_slice(), [1.5, 1.75, 1.0, -0.75]);
             assert_eq!(p.problem.x0[2..], [0.0, 0.0]);
             let weight = if i.cost == Cost::InputL1 { 1.0 } else { 0.0 };

@@ -254,8 +254,15 @@ fn coarsen_time_varying_by_hand() {
     let z = DVector::zeros(1);
     for k in 0..5 {
         let x0 = DVector::from_element(1, 0.3);
-        let fine = sys.step(2 * k + 1, &sys.step(2 * k, &x0, &u, &z), &u, &z);
-        let coarse = c.step(k, &x0, &u, &z);
+        let fine = sys
+            .try_step(
+                2 * k + 1,
+                &sys.try_step(2 * k, &x0, &u, &z).unwrap(),
+                &u,
+                &z,
+            )
+            .unwrap();
+        let coarse = c.try_step(k, &x0, &u, &z).unwrap();
         assert!((fine[0] - coarse[0]).abs() < 1e-12);
     }
 }

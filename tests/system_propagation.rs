@@ -73,7 +73,7 @@ fn ghl_reproduces_simulation() {
         let ws: Vec<_> = (0..t).map(|_| g.vec(3)).collect();
         let mut x = x0.clone();
         for k in 0..t {
-            x = sys.step(k, &x, &us[k], &ws[k]);
+            x = sys.try_step(k, &x, &us[k], &ws[k]).unwrap();
         }
         let (gm, h, l) = sys.ghl(t);
         assert_eq!((h.nrows(), h.ncols(), l.ncols()), (3, 2 * t, 3 * t));
@@ -216,7 +216,7 @@ fn prediction_covariance_matches_monte_carlo() {
         .map(|_| {
             let mut x = x0.clone();
             for t in 0..k {
-                x = sys.step(t, &x, &u, &s.sample());
+                x = sys.try_step(t, &x, &u, &s.sample()).unwrap();
             }
             x
         })

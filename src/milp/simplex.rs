@@ -297,24 +297,30 @@ impl DualSimplex {
         }
     }
 
-    /// Start the next solve from `b` (ignored unless it has the right shape and is
-    /// consistent). Dual steepest-edge weights are reset unless `b` is the current basis.
+    /// Start the next solve from `b`. Dual steepest-edge weights are reset unless `b` is
+    /// the current basis. Every basis passed here is one of this LP's own
+    /// ([`basis`](Self::basis), [`slack_basis`](Self::slack_basis), a parent node's warm
+    /// start; the module is crate-private), so a basis of the wrong shape or with
+    /// inconsistent statuses is a bug: `debug_assert!`, and the current basis is kept.
     pub fn set_basis(&mut self, b: &Basis) {
         let nm = self.n + self.m;
         if b.head == self.head && b.status == self.status {
             return;
         }
         if b.head.len() != self.m || b.status.len() != nm {
+            debug_assert!(false, "set_basis: basis of the wrong shape");
             return;
         }
         let mut pos = vec![NONE; nm];
         for (i, &j) in b.head.iter().enumerate() {
             if j >= nm || pos[j] != NONE || b.status[j] != ColStatus::Basic {
+                debug_assert!(false, "set_basis: head entry {i} inconsistent");
                 return;
             }
             pos[j] = i;
         }
         if b.status.iter().filter(|s| **s == ColStatus::Basic).count() != self.m {
+            debug_assert!(false, "set_basis: basic count differs from the row count");
             return;
         }
         self.head = b.head.clone();

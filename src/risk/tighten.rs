@@ -32,7 +32,7 @@ use super::gaussian::{cvar_factor, dr_factor, normal_quantile};
 use super::measures::{RiskError, RiskMeasure};
 use super::walk::{checked_horizon, not_nnf, too_deep, MAX_DEPTH};
 use crate::stl::{Formula, Predicate};
-use crate::system::linalg::{congruence, matvec};
+use crate::system::linalg::{fixed_congruence, fixed_matvec};
 use crate::system::{check_covariance, Disturbance, LinearSystem};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -312,20 +312,20 @@ fn variance_table(
             let mut v = a.clone();
             let mut acc = 0.0;
             for slot in row.iter_mut().skip(1) {
-                acc += v.dot(&matvec(cov_w, &v));
+                acc += v.dot(&fixed_matvec(cov_w, &v));
                 *slot = acc;
-                v = matvec(&at, &v);
+                v = fixed_matvec(&at, &v);
             }
         }
         return out;
     }
     let mut p = DMatrix::zeros(n, n);
     for k in 1..=k_max {
-        p = congruence(system.a_at(t0 + k - 1), &p) + cov_w;
+        p = fixed_congruence(system.a_at(t0 + k - 1), &p) + cov_w;
         // Keep the result exactly symmetric (rounding can break it by an ulp).
         p = (&p + p.transpose()) * 0.5;
         for (row, (a, _)) in out.iter_mut().zip(atoms) {
-            row[k] = a.dot(&matvec(&p, a));
+            row[k] = a.dot(&fixed_matvec(&p, a));
         }
     }
     out

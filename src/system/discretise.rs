@@ -8,7 +8,7 @@
 //! `2^{−s}` until `‖M‖₁ ≤ θ₁₃ = 5.37`, take the [13/13] Padé approximant
 //! `(V − U)^{−1}(V + U)`, square `s` times. Only `+ − × /` are used, so results are the same
 //! natively and on wasm32.
-use super::linalg::matmul;
+use super::linalg::fixed_matmul;
 use super::linear::{check_dt, check_finite, LinearSystem, SystemError};
 use nalgebra::DMatrix;
 
@@ -73,16 +73,16 @@ pub fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
     let a = m * scale;
     let b = &PADE13;
     let id = DMatrix::<f64>::identity(n, n);
-    let a2 = matmul(&a, &a);
-    let a4 = matmul(&a2, &a2);
-    let a6 = matmul(&a4, &a2);
-    let u_inner = matmul(&a6, &(&a6 * b[13] + &a4 * b[11] + &a2 * b[9]))
+    let a2 = fixed_matmul(&a, &a);
+    let a4 = fixed_matmul(&a2, &a2);
+    let a6 = fixed_matmul(&a4, &a2);
+    let u_inner = fixed_matmul(&a6, &(&a6 * b[13] + &a4 * b[11] + &a2 * b[9]))
         + &a6 * b[7]
         + &a4 * b[5]
         + &a2 * b[3]
         + &id * b[1];
-    let u = matmul(&a, &u_inner);
-    let v = matmul(&a6, &(&a6 * b[12] + &a4 * b[10] + &a2 * b[8]))
+    let u = fixed_matmul(&a, &u_inner);
+    let v = fixed_matmul(&a6, &(&a6 * b[12] + &a4 * b[10] + &a2 * b[8]))
         + &a6 * b[6]
         + &a4 * b[4]
         + &a2 * b[2]
@@ -92,7 +92,7 @@ pub fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
         .solve(&(&v + &u))
         .ok_or_else(|| SystemError::Invalid("expm: singular Padé denominator".into()))?;
     for _ in 0..squarings {
-        r = matmul(&r, &r);
+        r = fixed_matmul(&r, &r);
     }
     check_finite("expm result (overflow)", &r)?;
     Ok(r)

@@ -11,7 +11,7 @@
 //! [`Disturbance::coarsen`] gives the noise aggregated over `n` system steps,
 //! `Σ_{i<n} A^i W_i` (mean `Σ A^i W̄`, covariance `Σ A^i Σ_W A^{iᵀ}`), for a controller
 //! that runs at `n` times the system step.
-use super::linalg::{check_covariance, matvec, sample_moments, COV_TOLERANCE};
+use super::linalg::{check_covariance, fixed_matvec, sample_moments, COV_TOLERANCE};
 use super::linear::{LinearSystem, SystemError};
 use nalgebra::{DMatrix, DVector};
 
@@ -189,7 +189,7 @@ impl Disturbance {
         sys.check_state("disturbance.mean", &self.mean)?;
         let mut mean = DVector::zeros(self.dim());
         for i in 0..n {
-            mean = matvec(sys.a_at(t0 + i), &mean) + &self.mean;
+            mean = fixed_matvec(sys.a_at(t0 + i), &mean) + &self.mean;
         }
         let cov = sys.prediction_covariance(&self.cov, t0, n)?;
         let model = match &self.model {

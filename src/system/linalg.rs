@@ -150,30 +150,91 @@ pub(crate) fn sample_moments(samples: &[DVector<f64>], n: usize) -> (DVector<f64
 /// differently from wasm32 (and from x86 CPUs without FMA). Everything that feeds margins
 /// or the MPC (prediction covariances, `Φ`, `G/H/L`, ZOH) uses this product instead, so it
 /// is bit-identical on every platform.
-/// Callers pass matching shapes (`a.ncols() == b.nrows()`); a mismatch does not panic
-/// but multiplies over the common prefix.
-pub fn matmul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    let inner = a.ncols().min(b.nrows());
+///
+/// # Errors
+/// [`SystemError::Dimension`] when `a.ncols() != b.nrows()` (never a product over the
+/// common prefix).
+///
+/// # Example
+/// ```
+/// use nalgebra::DMatrix;
+/// use riskstl::system::matmul;
+/// let a = DMatrix::from_row_slice(1, 2, &[1.0, 2.0]);
+/// let b = DMatrix::from_row_slice(2, 1, &[3.0, 4.0]);
+/// assert_eq!(matmul(&a, &b).unwrap()[(0, 0)], 11.0);
+/// assert!(matmul(&a, &a).is_err()); // 1x2 times 1x2
+/// ```
+pub fn matmul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
+    if a.ncols() != b.nrows() {
+        return Err(SystemError::Dimension(format!(
+            "matmul: {}x{} times {}x{} (inner dimensions {} and {} differ)",
+            a.nrows(),
+            a.ncols(),
+            b.nrows(),
+            b.ncols(),
+            a.ncols(),
+            b.nrows()
+        )));
+    }
+    Ok(fixed_matmul(a, b))
+}
+
+/// `a · s · aᵀ` with the fixed-order product [`matmul`].
+///
+/// # Errors
+/// [`SystemError::Dimension`] unless `s` is square with `a.ncols()` rows.
+pub fn congruence(a: &DMatrix<f64>, s: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
+    if s.nrows() != s.ncols() {
+        return Err(SystemError::Dimension(format!(
+            "congruence: s is {}x{}, not square",
+            s.nrows(),
+            s.ncols()
+        )));
+    }
+    matmul(&matmul(a, s)?, &a.transpose())
+}
+
+/// The product `a·x` with a fixed summation order (as [`matmul`]).
+///
+/// # Errors
+/// [`SystemError::Dimension`] when `a.ncols() != x.len()`.
+pub fn matvec(a: &DMatrix<f64>, x: &DVector<f64>) -> Result<DVector<f64>, SystemError> {
+    if a.ncols() != x.len() {
+        return Err(SystemError::Dimension(format!(
+            "matvec: {}x{} times a vector of {} entries",
+            a.nrows(),
+            a.ncols(),
+            x.len()
+        )));
+    }
+    Ok(fixed_matvec(a, x))
+}
+
+/// [`matmul`] for shapes the caller guarantees (the matrices of a validated
+/// [`LinearSystem`](super::LinearSystem) and products of them): a mismatch is a bug, caught
+/// by a `debug_assert!` (and an index panic in release), never a product over a prefix.
+pub(crate) fn fixed_matmul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    debug_assert_eq!(a.ncols(), b.nrows(), "fixed_matmul: inner dimensions");
     DMatrix::from_fn(a.nrows(), b.ncols(), |i, j| {
         let mut acc = 0.0;
-        for k in 0..inner {
+        for k in 0..a.ncols() {
             acc += a[(i, k)] * b[(k, j)];
         }
         acc
     })
 }
 
-/// `a · s · aᵀ` with the fixed-order product [`matmul`].
-pub fn congruence(a: &DMatrix<f64>, s: &DMatrix<f64>) -> DMatrix<f64> {
-    matmul(&matmul(a, s), &a.transpose())
+/// [`congruence`] for shapes the caller guarantees (see [`fixed_matmul`]).
+pub(crate) fn fixed_congruence(a: &DMatrix<f64>, s: &DMatrix<f64>) -> DMatrix<f64> {
+    fixed_matmul(&fixed_matmul(a, s), &a.transpose())
 }
 
-/// The product `a·x` with a fixed summation order (as [`matmul`]).
-pub fn matvec(a: &DMatrix<f64>, x: &DVector<f64>) -> DVector<f64> {
-    let inner = a.ncols().min(x.len());
+/// [`matvec`] for shapes the caller guarantees (see [`fixed_matmul`]).
+pub(crate) fn fixed_matvec(a: &DMatrix<f64>, x: &DVector<f64>) -> DVector<f64> {
+    debug_assert_eq!(a.ncols(), x.len(), "fixed_matvec: inner dimension");
     DVector::from_fn(a.nrows(), |i, _| {
         let mut acc = 0.0;
-        for k in 0..inner {
+        for k in 0..a.ncols() {
             acc += a[(i, k)] * x[k];
         }
         acc

@@ -7,7 +7,7 @@
 //! (the paper's 0.2 s controller step over the 0.1 s system step):
 //! `A' = Φ(t+n, t)`, `B' = Σ_{i<n} Φ(t+n, t+i+1) B_{t+i}` (eq. (lin_sys_soln) with a
 //! constant input).
-use super::linalg::{matmul, matvec};
+use super::linalg::{fixed_matmul, fixed_matvec};
 use nalgebra::{DMatrix, DVector};
 
 /// Errors of the system layer.
@@ -291,22 +291,40 @@ impl LinearSystem {
     }
 
     /// One step `A_t x + B_t u + w` (fixed-order products, bit-identical on every
-    /// platform; see [`matmul`](super::linalg::matmul)). Lengths are not checked, see
-    /// [`try_step`](Self::try_step).
-    pub fn step(
+    /// platform; see [`matmul`](super::linalg::matmul)) for vectors whose lengths the
+    /// caller has checked (a mismatch is a bug: `debug_assert!`). The public, checked
+    /// step is [`try_step`](Self::try_step).
+    pub(crate) fn step(
         &self,
         t: usize,
         x: &DVector<f64>,
         u: &DVector<f64>,
         w: &DVector<f64>,
     ) -> DVector<f64> {
-        matvec(self.a_at(t), x) + matvec(self.b_at(t), u) + w
+        debug_assert_eq!(x.len(), self.n_states(), "step: x");
+        debug_assert_eq!(u.len(), self.n_inputs(), "step: u");
+        debug_assert_eq!(w.len(), self.n_states(), "step: w");
+        fixed_matvec(self.a_at(t), x) + fixed_matvec(self.b_at(t), u) + w
     }
 
-    /// One step with dimension checks (for user-supplied vectors).
+    /// One step `A_t x + B_t u + w` with dimension checks (fixed-order products,
+    /// bit-identical on every platform; see [`matmul`](super::linalg::matmul)).
     ///
     /// # Errors
-    /// [`SystemError::Dimension`] when `x`, `u` or `w` has the wrong length.
+    /// [`SystemError::Dimension`] when `x`, `u` or `w` has the wrong length (never a
+    /// product over the common prefix).
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::{DMatrix, DVector};
+    /// use riskstl::system::LinearSystem;
+    /// let sys = LinearSystem::new(vec!["x".into()], vec!["u".into()],
+    ///     DMatrix::from_element(1, 1, 0.5), DMatrix::from_element(1, 1, 2.0), 1.0).unwrap();
+    /// let x = DVector::from_element(1, 4.0);
+    /// let (u, w) = (DVector::from_element(1, 1.0), DVector::from_element(1, 0.25));
+    /// assert_eq!(sys.try_step(0, &x, &u, &w).unwrap()[0], 4.25); // 0.5·4 + 2·1 + 0.25
+    /// assert!(sys.try_step(0, &x, &DVector::zeros(2), &w).is_err());
+    /// ```
     pub fn try_step(
         &self,
         t: usize,
@@ -396,8 +414,8 @@ impl LinearSystem {
         let mut gamma = DMatrix::zeros(self.n_states(), self.n_inputs());
         for i in 0..n {
             let a = self.a_at(t + i);
-            gamma = matmul(a, &gamma) + self.b_at(t + i);
-            phi = matmul(a, &phi);
+            gamma = fixed_matmul(a, &gamma) + self.b_at(t + i);
+            phi = fixed_matmul(a, &phi);
         }
         (phi, gamma)
     }

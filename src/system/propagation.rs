@@ -11,7 +11,7 @@
 //!   which for `t0 = 0` is `L_{k−1} Σ_{W_{0:k−1}} L_{k−1}ᵀ` with the block-diagonal
 //!   `Σ_{W_{0:k−1}} = diag(Σ_W, …, Σ_W)` (the `Σ_{W_{0:t−1}}` of Lemma 1). It is computed
 //!   by the recursion `P_0 = 0`, `P_{j+1} = A_{t0+j} P_j A_{t0+j}ᵀ + Σ_W`.
-use super::linalg::{congruence, matmul};
+use super::linalg::{fixed_congruence, fixed_matmul};
 use super::linear::{LinearSystem, SystemError};
 use nalgebra::{DMatrix, DVector};
 
@@ -38,7 +38,7 @@ impl LinearSystem {
         let n = self.n_states();
         let mut phi = DMatrix::identity(n, n);
         for s in t..tau {
-            phi = matmul(self.a_at(s), &phi);
+            phi = fixed_matmul(self.a_at(s), &phi);
         }
         Ok(phi)
     }
@@ -55,9 +55,9 @@ impl LinearSystem {
         let mut phi = DMatrix::identity(n, n);
         for j in (0..t).rev() {
             h.view_mut((0, j * m), (n, m))
-                .copy_from(&matmul(&phi, self.b_at(j)));
+                .copy_from(&fixed_matmul(&phi, self.b_at(j)));
             l.view_mut((0, j * n), (n, n)).copy_from(&phi);
-            phi = matmul(&phi, self.a_at(j));
+            phi = fixed_matmul(&phi, self.a_at(j));
         }
         (phi, h, l)
     }
@@ -124,7 +124,7 @@ impl LinearSystem {
         let mut p = DMatrix::zeros(n, n);
         out.push(p.clone());
         for j in 0..k {
-            p = congruence(self.a_at(t0 + j), &p) + cov_w;
+            p = fixed_congruence(self.a_at(t0 + j), &p) + cov_w;
             // Keep the result exactly symmetric (rounding can break it by an ulp).
             p = (&p + p.transpose()) * 0.5;
             out.push(p.clone());

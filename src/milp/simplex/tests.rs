@@ -19,12 +19,7 @@ fn bounds(p: &MilpProblem) -> (Vec<f64>, Vec<f64>) {
 #[test]
 fn textbook_lp_by_hand() {
     // min -x - y  s.t.  x + 2y <= 4, 3x + y <= 6, x, y >= 0: optimum (8/5, 6/5), -14/5.
-    let mut p = MilpProblem::new("t");
-    let x = p.add_continuous("x", 0.0, f64::INFINITY);
-    let y = p.add_continuous("y", 0.0, f64::INFINITY);
-    p.add_le("a", vec![(x, 1.0), (y, 2.0)], 4.0);
-    p.add_le("b", vec![(x, 3.0), (y, 1.0)], 6.0);
-    p.objective = vec![(x, -1.0), (y, -1.0)];
+    let p = textbook_lp();
     let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
     let (lo, hi) = bounds(&p);
     match s.solve(&lo, &hi, f64::INFINITY) {
@@ -377,4 +372,55 @@ fn problems_without_rows_and_with_free_columns() {
     // Quadratic objectives are not for the simplex.
     q.quadratic = vec![(0, 0, 1.0)];
     assert!(DualSimplex::new(&q, SimplexSettings::default()).is_none());
+}
+
+/// `min -x - y  s.t.  x + 2y <= 4, 3x + y <= 6, x, y >= 0` (2 columns, 2 rows).
+fn textbook_lp() -> MilpProblem {
+    let mut p = MilpProblem::new("t");
+    let x = p.add_continuous("x", 0.0, f64::INFINITY);
+    let y = p.add_continuous("y", 0.0, f64::INFINITY);
+    p.add_le("a", vec![(x, 1.0), (y, 2.0)], 4.0);
+    p.add_le("b", vec![(x, 3.0), (y, 1.0)], 6.0);
+    p.objective = vec![(x, -1.0), (y, -1.0)];
+    p
+}
+
+/// The dual simplex of [`textbook_lp`].
+fn two_by_two() -> DualSimplex {
+    DualSimplex::new(&textbook_lp(), SimplexSettings::default()).unwrap()
+}
+
+/// `set_basis` with the slack basis after `edit`.
+fn set_edited(edit: impl FnOnce(&mut Basis)) -> DualSimplex {
+    let mut s = two_by_two();
+    let mut b = s.slack_basis();
+    edit(&mut b);
+    s.set_basis(&b);
+    s
+}
+
+#[test]
+fn set_basis_accepts_a_consistent_basis() {
+    // columns 0, 1 structural, 2, 3 the row logicals: {x, y} basic is a valid basis
+    let s = set_edited(|b| {
+        b.status.swap(0, 2);
+        b.status.swap(1, 3);
+        b.head = vec![0, 1];
+    });
+    assert_eq!(s.basis().head, [0, 1]);
+}
+
+#[test]
+#[cfg(debug_assertions)]
+#[should_panic(expected = "set_basis: basis of the wrong shape")]
+fn set_basis_of_the_wrong_shape_is_a_bug_not_ignored() {
+    // issue 14: a basis of another LP used to be ignored silently
+    set_edited(|b| b.head.push(0));
+}
+
+#[test]
+#[cfg(debug_assertions)]
+#[should_panic(expected = "set_basis: head entry 1 inconsistent")]
+fn set_basis_with_a_repeated_column_is_a_bug_not_ignored() {
+    set_edited(|b| b.head = vec![2, 2]);
 }
