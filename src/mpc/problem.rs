@@ -65,7 +65,7 @@ impl MpcProblem {
     /// disturbance: nothing to tighten).
     ///
     /// # Errors
-    /// What [`tighten`] reports.
+    /// What [`tighten()`] reports.
     pub fn tightened(&self, t0: usize) -> Result<Option<Tightened>, MpcError> {
         match &self.disturbance {
             None => Ok(None),

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 #[non_exhaustive]
 pub enum RiskError {
     /// δ outside its allowed range: `(0, 1]` for a risk measure ([`super::gaussian::check_delta`]),
-    /// `(0, 1)` for a tightened predicate ([`super::tighten`]).
+    /// `(0, 1)` for a tightened predicate ([`super::tighten()`]).
     #[error(
         "risk bound delta = {} is outside (0, 1] (a tightened predicate needs delta < 1)",
         crate::stl::print::short(*.0)

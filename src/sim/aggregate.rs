@@ -1,5 +1,5 @@
 //! Aggregation as you go: an [`Aggregator`] folds the runs of one controller type one
-//! at a time into the [`MonteCarloReport`] that [`super::aggregate`] computes from a
+//! at a time into the [`MonteCarloReport`] that [`super::aggregate()`] computes from a
 //! list, with the same result (bit for bit) for the same runs, so a Monte Carlo batch or
 //! a merge of shards ([`super::shard`]) never holds every run.
 //!
@@ -72,7 +72,7 @@ pub struct RunStats {
 
 impl RunStats {
     /// The statistics of `r`, a run of `p` (definitions missing from `r` count as not
-    /// satisfied; [`super::aggregate`] checks the shape first).
+    /// satisfied; [`super::aggregate()`] checks the shape first).
     pub fn of(p: &ClosedLoopProblem, r: &RunResult) -> RunStats {
         RunStats {
             run: r.run,
@@ -264,7 +264,7 @@ impl Aggregator {
     }
 
     /// Fold in one run's statistics. Flags beyond the problem's shape are ignored
-    /// (checked by [`super::aggregate`] and by the shard reader).
+    /// (checked by [`super::aggregate()`] and by the shard reader).
     pub fn push(&mut self, r: &RunStats) {
         self.runs += 1;
         self.satisfied += usize::from(r.satisfied);

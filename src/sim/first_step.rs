@@ -6,7 +6,7 @@
 //! node limit (there is no previous plan to warm-start from, and the cost is paid once),
 //! and hands the record and the plan to every run. Runs that did not compute it mark
 //! their step 0 [`StepRecord::reused`]; the statistics count it once
-//! ([`super::aggregate`]).
+//! ([`super::aggregate()`]).
 
 use crate::mpc::{ControllerKind, MpcController, MpcProblem, Plan, StepRecord};
 use std::sync::OnceLock;
