@@ -72,7 +72,7 @@ pub fn check_covariance(what: &str, cov: &DMatrix<f64>, n: usize) -> Result<(), 
 
 /// A factor `S` with `S Sᵀ = Σ` (`n×r`, `r` the numerical rank) of a symmetric positive
 /// semidefinite `Σ`, by pivoted Cholesky: at each step the largest remaining diagonal
-/// entry is the pivot; the factorisation stops when it is at most `n·ε·max_i Σ_ii`
+/// entry is the pivot; the factorisation stops when it is at most `16·n·ε·max_i Σ_ii`
 /// (relative, so tiny covariances keep their rank). Rows of `S` are in the original
 /// order.
 ///
@@ -92,7 +92,11 @@ pub fn psd_factor(cov: &DMatrix<f64>) -> Result<DMatrix<f64>, SystemError> {
     check_covariance("covariance", cov, n)?;
     let sym = (cov + cov.transpose()) * 0.5;
     let mut d: Vec<f64> = (0..n).map(|i| sym[(i, i)]).collect();
-    let stop = n as f64 * f64::EPSILON * d.iter().fold(0.0_f64, |a, &v| a.max(v));
+    // The residual pivots of a rank-r matrix after r steps are rounding, a small
+    // multiple of ε·max Σ_ii: with the cut-off n·ε·max, a 4 × 4 rank-3 case found by
+    // proptest (tests/system_disturbance.proptest-regressions) kept a fourth column.
+    // Dropping a pivot of at most `stop` changes S·Sᵀ by at most `stop` per entry.
+    let stop = 16.0 * n as f64 * f64::EPSILON * d.iter().fold(0.0_f64, |a, &v| a.max(v));
     let mut l = DMatrix::zeros(n, n);
     let mut done = vec![false; n];
     let mut rank = 0;
