@@ -16,6 +16,12 @@
 //! * a sparse Markowitz LU of the basis with eta-file updates ([`lu`]), refactorised
 //!   every [`REFACTOR`] pivots, after which primal and dual values are recomputed from
 //!   scratch; the row and column forms of the pivot element are compared at every pivot;
+//! * hypersparse iterations: `ρ = e_rᵀB⁻¹`, the entering column, the steepest-edge `τ`
+//!   and the bound flips are solved with the LU's sparse solves (Gilbert–Peierls reach,
+//!   from 1000 rows) and carried as nonzero lists, so the pivot row, the weight, primal
+//!   and eta updates cost their nonzeros; pricing scans a maintained set of the
+//!   primal-infeasible rows instead of all `m`. Below 1000 rows the solves are the dense
+//!   ones and every result is bitwise what a pass over all rows gives;
 //! * columns without the finite bound their reduced cost needs get an artificial bound
 //!   `±ARTIFICIAL` (the "artificial bounding" start of Koberstein 2005, §4.2). When the
 //!   solve ends with an artificial bound that still carries a reduced cost, the problem
@@ -156,6 +162,8 @@ pub struct DualSimplex {
     col_idx: Vec<(usize, f64)>,
     row_start: Vec<usize>,
     row_idx: Vec<(usize, f64)>,
+    /// Entry `i` is `(i, −1)`: the column of logical `i` (so a basis column is a slice).
+    logical: Vec<(usize, f64)>,
     cost: Vec<f64>,
     offset: f64,
     lo: Vec<f64>,
@@ -232,6 +240,7 @@ impl DualSimplex {
             col_idx,
             row_start,
             row_idx,
+            logical: (0..m).map(|i| (i, -1.0)).collect(),
             cost,
             offset: p.objective_offset,
             lo,
@@ -339,15 +348,6 @@ impl DualSimplex {
         self.pos = pos;
         self.weights.iter_mut().for_each(|w| *w = 1.0);
         self.factored = false;
-    }
-
-    /// Sparse column `j` (structural or logical).
-    fn column(&self, j: usize) -> Vec<(usize, f64)> {
-        if j < self.n {
-            self.col_idx[self.col_start[j]..self.col_start[j + 1]].to_vec()
-        } else {
-            vec![(j - self.n, -1.0)]
-        }
     }
 
     /// Objective `cᵀx + c0` at the current point.
@@ -460,6 +460,14 @@ impl DualSimplex {
             }
         }
         SimplexOutcome::Failed
+    }
+}
+
+#[cfg(test)]
+impl DualSimplex {
+    /// Take the LU's hypersparse solve paths whatever the basis size.
+    fn force_sparse_solves(&mut self) {
+        self.lu.force_sparse = true;
     }
 }
 

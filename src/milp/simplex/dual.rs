@@ -16,7 +16,20 @@ impl DualSimplex {
     /// Factorise the current basis, repairing a singular one with logicals.
     fn refactor(&mut self) -> bool {
         for _ in 0..3 {
-            let cols: Vec<Vec<(usize, f64)>> = self.head.iter().map(|&j| self.column(j)).collect();
+            // Borrowed columns (structural from the CSC arrays, logical from `logical`):
+            // no per-column copies.
+            let (start, idx, logical, n) = (&self.col_start, &self.col_idx, &self.logical, self.n);
+            let cols: Vec<&[(usize, f64)]> = self
+                .head
+                .iter()
+                .map(|&j| {
+                    if j < n {
+                        &idx[start[j]..start[j + 1]]
+                    } else {
+                        &logical[j - n..=j - n]
+                    }
+                })
+                .collect();
             match self.lu.factor(&cols) {
                 Ok(()) => {
                     self.factored = true;
@@ -165,19 +178,13 @@ impl DualSimplex {
     }
 
     /// Leaving row by dual steepest edge: `(row, infeasibility, leaves at lower)`.
-    fn price(&self) -> Option<(usize, bool)> {
-        let tol = self.settings.primal_tol;
+    /// Over the rows of `set` (every primal-infeasible row is in it); ties go to the
+    /// lowest row, as in a pass over all rows.
+    fn price(&self, set: &InfeasibleRows) -> Option<(usize, bool)> {
         let mut best: Option<(usize, bool)> = None;
         let mut best_score = -1.0;
-        for (i, &j) in self.head.iter().enumerate() {
-            let (x, l, h) = (self.x[j], self.lo[j], self.hi[j]);
-            // Absolute tolerance, plus the rounding of the bound itself: a tolerance
-            // relative to a bound of 1e9 would accept values off by 100.
-            let (inf, low) = if x < l - (tol + 1e-15 * l.abs()) {
-                (l - x, true)
-            } else if x > h + (tol + 1e-15 * h.abs()) {
-                (x - h, false)
-            } else {
+        for &i in &set.list {
+            let Some((inf, low)) = self.infeasibility(i) else {
                 continue;
             };
             let w = self.weights[i];
@@ -186,7 +193,7 @@ impl DualSimplex {
             } else {
                 0.0
             };
-            if score > best_score {
+            if score > best_score || (score == best_score && best.is_some_and(|b| i < b.0)) {
                 best_score = score;
                 best = Some((i, low));
             }
@@ -194,15 +201,57 @@ impl DualSimplex {
         best
     }
 
-    /// The pivot row `α_j = ρ a_j`; `nz` lists the columns it touches (basic ones
-    /// included). Entries of the previous row (listed in `nz` on entry) are cleared first.
-    fn pivot_row(&self, rho: &[f64], alpha: &mut [f64], nz: &mut Vec<usize>, mark: &mut [bool]) {
+    /// Primal infeasibility of the basic column at position `i`: `(amount, below its
+    /// lower bound)`, `None` within the tolerance — absolute, plus the rounding of the
+    /// bound itself (a tolerance relative to a bound of 1e9 would accept values off by
+    /// 100).
+    fn infeasibility(&self, i: usize) -> Option<(f64, bool)> {
+        let tol = self.settings.primal_tol;
+        let j = self.head[i];
+        let (x, l, h) = (self.x[j], self.lo[j], self.hi[j]);
+        if x < l - (tol + 1e-15 * l.abs()) {
+            Some((l - x, true))
+        } else if x > h + (tol + 1e-15 * h.abs()) {
+            Some((x - h, false))
+        } else {
+            None
+        }
+    }
+
+    /// Re-derive the membership of positions `rows` in `set` after their values changed.
+    fn track(&self, set: &mut InfeasibleRows, rows: &[usize]) {
+        for &i in rows {
+            set.mark(i, self.infeasibility(i).is_some());
+        }
+    }
+
+    /// `set` afresh from all rows (after a reinversion).
+    fn track_all(&self, set: &mut InfeasibleRows) {
+        set.clear(self.m);
+        for i in 0..self.m {
+            if self.infeasibility(i).is_some() {
+                set.mark(i, true);
+            }
+        }
+    }
+
+    /// The pivot row `α_j = ρ a_j` from the rows `rho_nz` where `ρ` may be nonzero;
+    /// `nz` lists the columns it touches (basic ones included). Entries of
+    /// the previous row (listed in `nz` on entry) are cleared first.
+    fn pivot_row(
+        &self,
+        (rho, rho_nz): (&[f64], &[usize]),
+        alpha: &mut [f64],
+        nz: &mut Vec<usize>,
+        mark: &mut [bool],
+    ) {
         for &j in nz.iter() {
             alpha[j] = 0.0;
             mark[j] = false;
         }
         nz.clear();
-        for (i, &r) in rho.iter().enumerate() {
+        for &i in rho_nz {
+            let r = rho[i];
             if r == 0.0 {
                 continue;
             }
@@ -292,12 +341,28 @@ impl DualSimplex {
     }
 
     /// Move the columns in `flips` to their other bound and update the basic values
-    /// (`x_B −= B^{-1} Σ a_j Δx_j`).
-    fn apply_flips(&mut self, flips: &[usize], work: &mut [f64]) {
+    /// (`x_B −= B^{-1} Σ a_j Δx_j`). `work` is zero outside `nz` on entry; on exit `nz`
+    /// lists the positions whose values changed (and where `work` may be nonzero).
+    fn apply_flips(
+        &mut self,
+        flips: &[usize],
+        (work, nz): (&mut [f64], &mut Vec<usize>),
+        row_mark: &mut [bool],
+    ) {
+        for &i in nz.iter() {
+            work[i] = 0.0;
+        }
+        nz.clear();
         if flips.is_empty() {
             return;
         }
-        work.iter_mut().for_each(|v| *v = 0.0);
+        let mut add = |i: usize, v: f64, work: &mut [f64], nz: &mut Vec<usize>| {
+            if !row_mark[i] {
+                row_mark[i] = true;
+                nz.push(i);
+            }
+            work[i] += v;
+        };
         for &j in flips {
             let (to, v) = match self.status[j] {
                 ColStatus::Lower => (ColStatus::Upper, self.hi[j]),
@@ -308,14 +373,18 @@ impl DualSimplex {
             self.status[j] = to;
             if j < self.n {
                 for &(i, a) in &self.col_idx[self.col_start[j]..self.col_start[j + 1]] {
-                    work[i] += a * dx;
+                    add(i, a * dx, work, nz);
                 }
             } else {
-                work[j - self.n] -= dx;
+                add(j - self.n, -dx, work, nz);
             }
         }
-        self.lu.ftran(work);
-        for (i, &j) in self.head.iter().enumerate() {
+        for &i in nz.iter() {
+            row_mark[i] = false;
+        }
+        self.lu.ftran_sparse(work, nz);
+        for &i in nz.iter() {
+            let j = self.head[i];
             self.x[j] -= work[i];
         }
     }
@@ -329,15 +398,27 @@ impl DualSimplex {
         self.place_nonbasic();
         self.compute_primal();
         let (n, m) = (self.n, self.m);
+        // Hypersparse work vectors: each `*_nz` lists every entry of its vector that may
+        // be nonzero, so clearing and the updates below cost the nonzeros, not `m`.
         let mut rho = vec![0.0; m];
+        let mut rho_nz: Vec<usize> = Vec::new();
         let mut alpha = vec![0.0; n + m];
         let mut col = vec![0.0; m];
+        let mut col_nz: Vec<usize> = Vec::new();
+        let mut row_mark = vec![false; m];
         let mut tau = vec![0.0; m];
+        let mut tau_nz: Vec<usize> = Vec::new();
+        let mut flip_work = vec![0.0; m];
+        let mut flip_nz: Vec<usize> = Vec::new();
         let mut flips = Vec::new();
+        // The primal-infeasible rows, kept up to date from the positions each pivot
+        // changes, so pricing costs the infeasible rows instead of `m`.
+        let mut infeasible = InfeasibleRows::default();
+        self.track_all(&mut infeasible);
         let mut nz = Vec::new();
         let mut mark = vec![false; n + m];
         loop {
-            let Some((r, low)) = self.price() else {
+            let Some((r, low)) = self.price(&infeasible) else {
                 // Optimal for the artificially bounded problem; optimal for the real one
                 // too when no artificial bound carries a reduced cost.
                 let tol = self.settings.dual_tol;
@@ -358,10 +439,14 @@ impl DualSimplex {
             self.iterations += 1;
             let p = self.head[r];
             let s = if low { 1.0 } else { -1.0 };
-            rho.iter_mut().for_each(|v| *v = 0.0);
+            for &i in &rho_nz {
+                rho[i] = 0.0;
+            }
+            rho_nz.clear();
             rho[r] = 1.0;
-            self.lu.btran(&mut rho);
-            self.pivot_row(&rho, &mut alpha, &mut nz, &mut mark);
+            rho_nz.push(r);
+            self.lu.btran_sparse(&mut rho, &mut rho_nz);
+            self.pivot_row((&rho, &rho_nz), &mut alpha, &mut nz, &mut mark);
             let infeas = if low {
                 self.lo[p] - self.x[p]
             } else {
@@ -374,6 +459,7 @@ impl DualSimplex {
                     if !self.reinvert() {
                         return RunEnd::Failed;
                     }
+                    self.track_all(&mut infeasible);
                     continue;
                 }
                 if self.n_artificial > 0 {
@@ -382,23 +468,36 @@ impl DualSimplex {
                 }
                 return RunEnd::Infeasible;
             };
-            col.iter_mut().for_each(|v| *v = 0.0);
+            for &i in &col_nz {
+                col[i] = 0.0;
+            }
+            col_nz.clear();
             if q < n {
                 for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
+                    if !row_mark[i] {
+                        row_mark[i] = true;
+                        col_nz.push(i);
+                    }
                     col[i] += a;
+                }
+                for &i in &col_nz {
+                    row_mark[i] = false;
                 }
             } else {
                 col[q - n] = -1.0;
+                col_nz.push(q - n);
             }
-            self.lu.ftran(&mut col);
+            self.lu.ftran_sparse(&mut col, &mut col_nz);
             let (ac, ar) = (col[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
                 if self.lu.updates() == 0 || !self.reinvert() {
                     return RunEnd::Failed;
                 }
+                self.track_all(&mut infeasible);
                 continue;
             }
-            self.apply_flips(&flips, &mut tau);
+            self.apply_flips(&flips, (&mut flip_work, &mut flip_nz), &mut row_mark);
+            self.track(&mut infeasible, &flip_nz);
             // Dual update.
             let theta = s * t;
             for &j in &nz {
@@ -409,10 +508,17 @@ impl DualSimplex {
             self.d[q] = 0.0;
             self.d[p] = theta;
             // Dual steepest-edge weights (Forrest & Goldfarb): tau = B^{-1} rho.
-            tau.copy_from_slice(&rho);
-            self.lu.ftran(&mut tau);
+            for &i in &tau_nz {
+                tau[i] = 0.0;
+            }
+            tau_nz.clear();
+            for &i in &rho_nz {
+                tau[i] = rho[i];
+            }
+            tau_nz.extend_from_slice(&rho_nz);
+            self.lu.ftran_sparse(&mut tau, &mut tau_nz);
             let wr = self.weights[r];
-            for i in 0..m {
+            for &i in &col_nz {
                 if i == r || col[i] == 0.0 {
                     continue;
                 }
@@ -429,7 +535,8 @@ impl DualSimplex {
             let bound = if low { self.lo[p] } else { self.hi[p] };
             let delta = (self.x[p] - bound) / ac;
             self.x[q] += delta;
-            for (i, &j) in self.head.iter().enumerate() {
+            for &i in &col_nz {
+                let j = self.head[i];
                 self.x[j] -= delta * col[i];
             }
             self.x[p] = bound;
@@ -446,9 +553,14 @@ impl DualSimplex {
                 self.artificial[q] = false;
                 self.n_artificial -= 1;
             }
-            self.lu.update(r, &col);
-            if self.lu.updates() >= REFACTOR && !self.reinvert() {
-                return RunEnd::Failed;
+            self.lu.update(r, &col, &col_nz);
+            self.track(&mut infeasible, &col_nz);
+            self.track(&mut infeasible, &[r]);
+            if self.lu.updates() >= REFACTOR {
+                if !self.reinvert() {
+                    return RunEnd::Failed;
+                }
+                self.track_all(&mut infeasible);
             }
             if cutoff.is_finite() && self.n_artificial == 0 {
                 let z = self.objective();
@@ -494,6 +606,38 @@ impl DualSimplex {
             d = d.max(v);
         }
         (r, b, d)
+    }
+}
+
+/// A set of row positions (the primal-infeasible ones) with O(1) insert and remove.
+#[derive(Default)]
+struct InfeasibleRows {
+    list: Vec<usize>,
+    /// Index of each position in `list` (`NONE`: absent).
+    at: Vec<usize>,
+}
+
+impl InfeasibleRows {
+    /// Empty, over `m` positions.
+    fn clear(&mut self, m: usize) {
+        self.list.clear();
+        self.at.clear();
+        self.at.resize(m, NONE);
+    }
+
+    /// Put `i` in the set or take it out.
+    fn mark(&mut self, i: usize, inside: bool) {
+        let k = self.at[i];
+        if inside && k == NONE {
+            self.at[i] = self.list.len();
+            self.list.push(i);
+        } else if !inside && k != NONE {
+            self.list.swap_remove(k);
+            if let Some(&moved) = self.list.get(k) {
+                self.at[moved] = k;
+            }
+            self.at[i] = NONE;
+        }
     }
 }
 

@@ -51,6 +51,11 @@ const DENSE_MAX_AREA: usize = 1 << 25;
 /// The sparse solves fall back to the dense ones when more than `1 / HYPER` of the
 /// entries of the right-hand side are nonzero.
 const HYPER: usize = 10;
+/// The sparse solves use the dense ones below this many rows: the depth-first reach
+/// costs more than the `O(m)` sweep it saves on a small basis (the STL planning and MPC
+/// problems of `scripts/bench-stl-suite`, a few hundred rows, measured no faster; the
+/// 1000-step scenario LP, 9,962 rows, 1.6× faster).
+const HYPER_MIN_ROWS: usize = 1000;
 /// "None" marker.
 const NONE: usize = usize::MAX;
 
@@ -241,8 +246,14 @@ pub(super) struct BasisLu {
     dfs_stamp: u32,
     dfs_stack: Vec<(usize, usize)>,
     dfs_order: Vec<usize>,
-    /// Row or position marks of the sparse solves' nonzero lists.
+    /// Row or position marks of the sparse solves' nonzero lists (all false between
+    /// calls).
     nz_mark: Vec<bool>,
+    /// Values moved between row and position indexing by the sparse solves (scratch).
+    moved: Vec<f64>,
+    /// Tests: take the sparse paths whatever the size (see [`HYPER_MIN_ROWS`]).
+    #[cfg(test)]
+    pub(super) force_sparse: bool,
     /// L by columns: line k = column of step k, entries (row, multiplier).
     lcol: Lines,
     /// L by rows: line k = row `prow[k]`, entries (pivot row of the earlier step, l).
@@ -273,7 +284,7 @@ impl BasisLu {
     /// # Errors
     /// [`Singular`] with the dependent positions and the uncovered rows; the caller
     /// replaces those columns by the logicals of the rows and factorises again.
-    pub(super) fn factor(&mut self, cols: &[Vec<(usize, f64)>]) -> Result<(), Singular> {
+    pub(super) fn factor<C: AsRef<[(usize, f64)]>>(&mut self, cols: &[C]) -> Result<(), Singular> {
         let m = cols.len();
         self.m = m;
         self.etas.pos.clear();
@@ -298,7 +309,7 @@ impl BasisLu {
         // Columns with duplicate rows summed, zeros dropped.
         for (c, col) in cols.iter().enumerate() {
             let dst = &mut a.col[c];
-            for &(r, v) in col {
+            for &(r, v) in col.as_ref() {
                 if r >= m {
                     continue;
                 }
@@ -737,10 +748,9 @@ impl BasisLu {
     /// nonzero (every nonzero is listed, each once; some listed entries may be zero).
     /// Costs about the work of the nonzeros reached instead of `O(m)` when `nz` is short
     /// (Gilbert & Peierls' depth-first reach); falls back to the dense solve otherwise.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub(super) fn ftran_sparse(&mut self, b: &mut [f64], nz: &mut Vec<usize>) {
         let m = self.m;
-        if nz.len() * HYPER > m || self.prow.len() < m {
+        if m < self.hyper_min_rows() || nz.len() * HYPER > m || self.prow.len() < m {
             self.ftran(b);
             nz.clear();
             nz.extend((0..m).filter(|&i| b[i] != 0.0));
@@ -777,7 +787,7 @@ impl BasisLu {
             }
         }
         // Rows to positions.
-        let mut moved = std::mem::take(&mut self.work);
+        let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
         for &k in &order {
             let r = self.prow[k];
@@ -785,17 +795,18 @@ impl BasisLu {
             b[r] = 0.0;
         }
         nz.clear();
-        self.nz_mark.clear();
-        self.nz_mark.resize(m, false);
+        // All false between calls (each solve clears the marks it set).
+        if self.nz_mark.len() != m {
+            self.nz_mark.clear();
+            self.nz_mark.resize(m, false);
+        }
         for (&k, &v) in order.iter().zip(&moved) {
             let c = self.pcol[k];
             b[c] = v;
             nz.push(c);
             self.nz_mark[c] = true;
         }
-        moved.clear();
-        moved.resize(m, 0.0);
-        self.work = moved;
+        self.moved = moved;
         self.dfs_order = order;
         // Etas.
         for (e, &r) in self.etas.pos.iter().enumerate() {
@@ -821,17 +832,19 @@ impl BasisLu {
     /// [`BasisLu::btran`] for a sparse right-hand side: `nz` lists (each once) the basis
     /// positions where `c` may be nonzero on entry and, on exit, the rows where the result may be
     /// nonzero (as in [`BasisLu::ftran_sparse`]).
-    #[cfg_attr(not(test), allow(dead_code))]
     pub(super) fn btran_sparse(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
         let m = self.m;
-        if nz.len() * HYPER > m || self.prow.len() < m {
+        if m < self.hyper_min_rows() || nz.len() * HYPER > m || self.prow.len() < m {
             self.btran(c);
             nz.clear();
             nz.extend((0..m).filter(|&i| c[i] != 0.0));
             return;
         }
-        self.nz_mark.clear();
-        self.nz_mark.resize(m, false);
+        // All false between calls (each solve clears the marks it set).
+        if self.nz_mark.len() != m {
+            self.nz_mark.clear();
+            self.nz_mark.resize(m, false);
+        }
         for &p in nz.iter() {
             self.nz_mark[p] = true;
         }
@@ -853,7 +866,7 @@ impl BasisLu {
             self.nz_mark[p] = false;
         }
         // Positions to rows.
-        let mut moved = std::mem::take(&mut self.work);
+        let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
         for &p in nz.iter() {
             moved.push(c[p]);
@@ -864,9 +877,7 @@ impl BasisLu {
             c[r] = p;
             *q = r;
         }
-        moved.clear();
-        moved.resize(m, 0.0);
-        self.work = moved;
+        self.moved = moved;
         // Uᵀ forward, then Lᵀ backward, each over its reach.
         self.reach(Which::Urow, nz);
         let order = std::mem::take(&mut self.dfs_order);
@@ -901,9 +912,20 @@ impl BasisLu {
         self.dfs_order = order;
     }
 
-    /// Record the replacement of basis position `r` by a column with FTRAN `alpha`.
-    pub(super) fn update(&mut self, r: usize, alpha: &[f64]) {
-        for (i, &a) in alpha.iter().enumerate() {
+    /// [`HYPER_MIN_ROWS`], or 0 in tests that exercise the sparse paths on small bases.
+    fn hyper_min_rows(&self) -> usize {
+        #[cfg(test)]
+        if self.force_sparse {
+            return 0;
+        }
+        HYPER_MIN_ROWS
+    }
+
+    /// Record the replacement of basis position `r` by a column with FTRAN `alpha`,
+    /// whose nonzeros are all among the positions `nz`.
+    pub(super) fn update(&mut self, r: usize, alpha: &[f64], nz: &[usize]) {
+        for &i in nz {
+            let a = alpha[i];
             if i != r && a.abs() > DROP {
                 self.etas.lines.push(i, a);
             }
@@ -1215,7 +1237,7 @@ mod tests {
             let s: f64 = (0..4).map(|i| b[i][j] * y[i]).sum();
             assert!((s - rhs[j]).abs() < 1e-12, "col {j}: {s}");
         } // The empty basis (a problem without rows).
-        lu.factor(&[]).unwrap();
+        lu.factor::<Vec<(usize, f64)>>(&[]).unwrap();
         let mut e: [f64; 0] = [];
         lu.ftran(&mut e);
         lu.btran(&mut e);
@@ -1316,7 +1338,10 @@ mod tests {
         for trial in 0..24 {
             let m = 10 + trial * 8;
             let mut cols = random_basis(&mut rng, m, 2);
-            let mut lu = BasisLu::default();
+            let mut lu = BasisLu {
+                force_sparse: true,
+                ..BasisLu::default()
+            };
             lu.factor(&cols).unwrap();
             check_sparse(&mut lu, m, &mut rng);
             // And through eta updates.
@@ -1332,7 +1357,7 @@ mod tests {
                 if alpha[r].abs() < 0.1 {
                     continue;
                 }
-                lu.update(r, &alpha);
+                lu.update(r, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
                 cols[r] = newcol;
                 done += 1;
             }
@@ -1364,7 +1389,7 @@ mod tests {
             alpha[i] = v;
         }
         lu.ftran(&mut alpha);
-        lu.update(1, &alpha);
+        lu.update(1, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
         assert_eq!(lu.updates(), 1);
         cols[1] = newcol;
         let b = dense(&cols);
@@ -1405,7 +1430,7 @@ mod tests {
                 if alpha[r].abs() < 0.1 {
                     continue;
                 }
-                lu.update(r, &alpha);
+                lu.update(r, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
                 cols[r] = newcol;
                 done += 1;
                 assert_eq!(lu.updates(), done);

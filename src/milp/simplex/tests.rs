@@ -176,11 +176,67 @@ fn agree(s: &mut DualSimplex, p: &MilpProblem, lo: &[f64], hi: &[f64], tag: &str
 
 #[test]
 fn random_lps_agree_with_clarabel_cold_and_warm() {
+    random_lp_sequences(false);
+}
+
+/// The same LPs with the hypersparse solves forced on (the dual loop's nonzero lists
+/// then hold results of the depth-first reach; natively they start at 1000 rows).
+#[test]
+fn random_lps_agree_with_clarabel_with_hypersparse_solves() {
+    random_lp_sequences(true);
+}
+
+/// A single integrator over 1200 steps, `x_{t+1} = x_t + u_t`, `|u_t| <= 1`, `x_t` in a
+/// box, a random linear cost: 1200 rows, so the hypersparse solves run as in a real
+/// long-horizon LP. Checked against Clarabel, cold and after bound changes.
+#[test]
+fn long_horizon_lp_agrees_with_clarabel() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let t_max = 1200;
+    let mut p = MilpProblem::new("chain");
+    let x: Vec<usize> = (0..=t_max)
+        .map(|t| p.add_continuous(format!("x{t}"), -3.0, 3.0))
+        .collect();
+    let u: Vec<usize> = (0..t_max)
+        .map(|t| p.add_continuous(format!("u{t}"), -1.0, 1.0))
+        .collect();
+    p.add_eq("x0", vec![(x[0], 1.0)], 0.5);
+    for t in 0..t_max {
+        p.add_eq(
+            format!("d{t}"),
+            vec![(x[t + 1], 1.0), (x[t], -1.0), (u[t], -1.0)],
+            0.0,
+        );
+    }
+    let mut objective = Vec::new();
+    for &j in &x {
+        objective.push((j, (unif(&mut rng) * 4.0 - 2.0).round()));
+    }
+    for &j in &u {
+        objective.push((j, 0.1 * unif(&mut rng)));
+    }
+    p.objective = objective;
+    assert!(p.rows.len() >= 1000);
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    let (mut lo, mut hi) = bounds(&p);
+    assert!(agree(&mut s, &p, &lo, &hi, "chain cold"));
+    for step in 0..4 {
+        let t = 1 + (rng.next_u32() as usize) % t_max;
+        lo[x[t]] = 1.0 + unif(&mut rng);
+        hi[x[t]] = lo[x[t]] + 0.5;
+        assert!(agree(&mut s, &p, &lo, &hi, &format!("chain step {step}")));
+    }
+}
+
+fn random_lp_sequences(sparse: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (mut solved, mut total) = (0, 0);
     for case in 0..300 {
         let p = random_lp(&mut rng);
         let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+        if sparse {
+            s.force_sparse_solves();
+        }
         let (mut lo, mut hi) = bounds(&p);
         total += 1;
         solved += agree(&mut s, &p, &lo, &hi, &format!("case {case} cold")) as usize;
