@@ -9,6 +9,7 @@
 // Dense index loops over several parallel arrays are the clearest form here.
 #![allow(clippy::needless_range_loop)]
 
+use super::lu::BasisLu;
 use super::{ColStatus, DualSimplex, RunEnd, NONE, REFACTOR};
 use crate::milp::cmp_f64;
 
@@ -341,28 +342,13 @@ impl DualSimplex {
     }
 
     /// Move the columns in `flips` to their other bound and update the basic values
-    /// (`x_B −= B^{-1} Σ a_j Δx_j`). `work` is zero outside `nz` on entry; on exit `nz`
-    /// lists the positions whose values changed (and where `work` may be nonzero).
-    fn apply_flips(
-        &mut self,
-        flips: &[usize],
-        (work, nz): (&mut [f64], &mut Vec<usize>),
-        row_mark: &mut [bool],
-    ) {
-        for &i in nz.iter() {
-            work[i] = 0.0;
-        }
-        nz.clear();
+    /// (`x_B −= B^{-1} Σ a_j Δx_j`, solved in `work`); on exit `work.nz` lists the
+    /// positions whose values changed.
+    fn apply_flips(&mut self, flips: &[usize], work: &mut SparseWork) {
+        work.clear();
         if flips.is_empty() {
             return;
         }
-        let mut add = |i: usize, v: f64, work: &mut [f64], nz: &mut Vec<usize>| {
-            if !row_mark[i] {
-                row_mark[i] = true;
-                nz.push(i);
-            }
-            work[i] += v;
-        };
         for &j in flips {
             let (to, v) = match self.status[j] {
                 ColStatus::Lower => (ColStatus::Upper, self.hi[j]),
@@ -373,19 +359,16 @@ impl DualSimplex {
             self.status[j] = to;
             if j < self.n {
                 for &(i, a) in &self.col_idx[self.col_start[j]..self.col_start[j + 1]] {
-                    add(i, a * dx, work, nz);
+                    work.add(i, a * dx);
                 }
             } else {
-                add(j - self.n, -dx, work, nz);
+                work.add(j - self.n, -dx);
             }
         }
-        for &i in nz.iter() {
-            row_mark[i] = false;
-        }
-        self.lu.ftran_sparse(work, nz);
-        for &i in nz.iter() {
+        work.ftran(&mut self.lu);
+        for &i in &work.nz {
             let j = self.head[i];
-            self.x[j] -= work[i];
+            self.x[j] -= work.v[i];
         }
     }
 
@@ -398,18 +381,13 @@ impl DualSimplex {
         self.place_nonbasic();
         self.compute_primal();
         let (n, m) = (self.n, self.m);
-        // Hypersparse work vectors: each `*_nz` lists every entry of its vector that may
-        // be nonzero, so clearing and the updates below cost the nonzeros, not `m`.
-        let mut rho = vec![0.0; m];
-        let mut rho_nz: Vec<usize> = Vec::new();
+        // Hypersparse work vectors (each lists its possible nonzeros, so clearing and the
+        // updates below cost the nonzeros, not `m`): ρ, the entering column, τ, flips.
+        let mut rho = SparseWork::new(m);
         let mut alpha = vec![0.0; n + m];
-        let mut col = vec![0.0; m];
-        let mut col_nz: Vec<usize> = Vec::new();
-        let mut row_mark = vec![false; m];
-        let mut tau = vec![0.0; m];
-        let mut tau_nz: Vec<usize> = Vec::new();
-        let mut flip_work = vec![0.0; m];
-        let mut flip_nz: Vec<usize> = Vec::new();
+        let mut col = SparseWork::new(m);
+        let mut tau = SparseWork::new(m);
+        let mut flip_work = SparseWork::new(m);
         let mut flips = Vec::new();
         // The primal-infeasible rows, kept up to date from the positions each pivot
         // changes, so pricing costs the infeasible rows instead of `m`.
@@ -439,14 +417,10 @@ impl DualSimplex {
             self.iterations += 1;
             let p = self.head[r];
             let s = if low { 1.0 } else { -1.0 };
-            for &i in &rho_nz {
-                rho[i] = 0.0;
-            }
-            rho_nz.clear();
-            rho[r] = 1.0;
-            rho_nz.push(r);
-            self.lu.btran_sparse(&mut rho, &mut rho_nz);
-            self.pivot_row((&rho, &rho_nz), &mut alpha, &mut nz, &mut mark);
+            rho.clear();
+            rho.add(r, 1.0);
+            rho.btran(&mut self.lu);
+            self.pivot_row((&rho.v, &rho.nz), &mut alpha, &mut nz, &mut mark);
             let infeas = if low {
                 self.lo[p] - self.x[p]
             } else {
@@ -468,27 +442,16 @@ impl DualSimplex {
                 }
                 return RunEnd::Infeasible;
             };
-            for &i in &col_nz {
-                col[i] = 0.0;
-            }
-            col_nz.clear();
+            col.clear();
             if q < n {
                 for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
-                    if !row_mark[i] {
-                        row_mark[i] = true;
-                        col_nz.push(i);
-                    }
-                    col[i] += a;
-                }
-                for &i in &col_nz {
-                    row_mark[i] = false;
+                    col.add(i, a);
                 }
             } else {
-                col[q - n] = -1.0;
-                col_nz.push(q - n);
+                col.add(q - n, -1.0);
             }
-            self.lu.ftran_sparse(&mut col, &mut col_nz);
-            let (ac, ar) = (col[r], alpha[q]);
+            col.ftran(&mut self.lu);
+            let (ac, ar) = (col.v[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
                 if self.lu.updates() == 0 || !self.reinvert() {
                     return RunEnd::Failed;
@@ -496,8 +459,8 @@ impl DualSimplex {
                 self.track_all(&mut infeasible);
                 continue;
             }
-            self.apply_flips(&flips, (&mut flip_work, &mut flip_nz), &mut row_mark);
-            self.track(&mut infeasible, &flip_nz);
+            self.apply_flips(&flips, &mut flip_work);
+            self.track(&mut infeasible, &flip_work.nz);
             // Dual update.
             let theta = s * t;
             for &j in &nz {
@@ -508,22 +471,19 @@ impl DualSimplex {
             self.d[q] = 0.0;
             self.d[p] = theta;
             // Dual steepest-edge weights (Forrest & Goldfarb): tau = B^{-1} rho.
-            for &i in &tau_nz {
-                tau[i] = 0.0;
+            tau.clear();
+            for &i in &rho.nz {
+                tau.add(i, rho.v[i]);
             }
-            tau_nz.clear();
-            for &i in &rho_nz {
-                tau[i] = rho[i];
-            }
-            tau_nz.extend_from_slice(&rho_nz);
-            self.lu.ftran_sparse(&mut tau, &mut tau_nz);
+            tau.ftran(&mut self.lu);
             let wr = self.weights[r];
-            for &i in &col_nz {
-                if i == r || col[i] == 0.0 {
+            for &i in &col.nz {
+                let ci = col.v[i];
+                if i == r || ci == 0.0 {
                     continue;
                 }
-                let k = col[i] / ac;
-                let w = self.weights[i] - 2.0 * k * tau[i] + k * k * wr;
+                let k = ci / ac;
+                let w = self.weights[i] - 2.0 * k * tau.v[i] + k * k * wr;
                 self.weights[i] = if w.is_finite() {
                     w.clamp(1e-4, 1e12)
                 } else {
@@ -535,9 +495,9 @@ impl DualSimplex {
             let bound = if low { self.lo[p] } else { self.hi[p] };
             let delta = (self.x[p] - bound) / ac;
             self.x[q] += delta;
-            for &i in &col_nz {
+            for &i in &col.nz {
                 let j = self.head[i];
-                self.x[j] -= delta * col[i];
+                self.x[j] -= delta * col.v[i];
             }
             self.x[p] = bound;
             self.head[r] = q;
@@ -553,9 +513,9 @@ impl DualSimplex {
                 self.artificial[q] = false;
                 self.n_artificial -= 1;
             }
-            self.lu.update(r, &col, &col_nz);
-            self.track(&mut infeasible, &col_nz);
-            self.track(&mut infeasible, &[r]);
+            self.lu.update(r, &col.v, &col.nz);
+            // Position `r` (now `q`) is among them: `col[r] = ac ≠ 0`.
+            self.track(&mut infeasible, &col.nz);
             if self.lu.updates() >= REFACTOR {
                 if !self.reinvert() {
                     return RunEnd::Failed;
@@ -606,6 +566,61 @@ impl DualSimplex {
             d = d.max(v);
         }
         (r, b, d)
+    }
+}
+
+/// A work vector over the `m` basis positions or rows that lists the entries that may
+/// be nonzero (`nz`, each once), for the LU's hypersparse solves.
+struct SparseWork {
+    v: Vec<f64>,
+    nz: Vec<usize>,
+    /// Entries already in `nz` while a right-hand side is assembled (all false otherwise).
+    mark: Vec<bool>,
+}
+
+impl SparseWork {
+    fn new(m: usize) -> Self {
+        SparseWork {
+            v: vec![0.0; m],
+            nz: Vec::new(),
+            mark: vec![false; m],
+        }
+    }
+
+    /// Zero it (costs the listed entries).
+    fn clear(&mut self) {
+        for &i in &self.nz {
+            self.v[i] = 0.0;
+        }
+        self.nz.clear();
+    }
+
+    /// `v[i] += a`, listing `i`.
+    fn add(&mut self, i: usize, a: f64) {
+        if !self.mark[i] {
+            self.mark[i] = true;
+            self.nz.push(i);
+        }
+        self.v[i] += a;
+    }
+
+    /// End of assembly: reset the marks (the solves change `nz`).
+    fn seal(&mut self) {
+        for &i in &self.nz {
+            self.mark[i] = false;
+        }
+    }
+
+    /// `v ← B⁻¹ v`.
+    fn ftran(&mut self, lu: &mut BasisLu) {
+        self.seal();
+        lu.ftran_sparse(&mut self.v, &mut self.nz);
+    }
+
+    /// `v ← B⁻ᵀ v`.
+    fn btran(&mut self, lu: &mut BasisLu) {
+        self.seal();
+        lu.btran_sparse(&mut self.v, &mut self.nz);
     }
 }
 
