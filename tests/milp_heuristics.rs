@@ -3,9 +3,10 @@
 //! STL planning suite's feasibility fixtures (`tests/fixtures/scenarios/suite/`), where
 //! any feasible point is optimal (zero cost) and the pump must find one at the root.
 
+mod milp_support;
+
+use milp_support::suite::first_step_of;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver, SolveStatus};
-use riskstl::mpc::{build_step_problem, ControllerKind};
-use riskstl::scenario::Scenario;
 use std::path::Path;
 
 fn solve(p: &MilpProblem, s: BnbSettings) -> riskstl::milp::MilpSolution {
@@ -16,17 +17,7 @@ fn first_step(name: &str) -> MilpProblem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/scenarios/suite")
         .join(format!("{name}.json"));
-    let text = std::fs::read_to_string(&path).unwrap();
-    let prepared = Scenario::from_json(&text).unwrap().prepare().unwrap();
-    let p = &prepared.problem;
-    build_step_problem(
-        &p.mpc,
-        ControllerKind::Nominal,
-        0,
-        std::slice::from_ref(&p.x0),
-    )
-    .unwrap()
-    .problem
+    first_step_of(&std::fs::read_to_string(&path).unwrap())
 }
 
 /// An odd cycle of "exactly one of two" rows: the LP point is 1/2 everywhere, every

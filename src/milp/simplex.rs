@@ -32,8 +32,18 @@
 //!   decides boundedness. Feasible with an improving ray is [`SimplexOutcome::Unbounded`];
 //!   feasible without one (the optimum lies beyond the artificial box) is
 //!   [`SimplexOutcome::Failed`] and the caller solves the node with Clarabel instead;
+//! * against dual degeneracy (LPs whose costs are mostly zero, as the Σ‖u‖₁ STL planning
+//!   problems', stalled for 20,000 zero-length dual steps): after 1000 degenerate pivots
+//!   in a row the nonbasic costs are perturbed by `[1, 2) · 5e-7 (1 + |c_j|)` towards
+//!   dual feasibility (Koberstein 2005, §6.2.2.3; HiGHS does the same from the start),
+//!   and a reduced cost that drifts to the wrong side of a column's only finite bound
+//!   by at most `1e-6 (1 + |c_j|)` is zeroed by shifting the cost instead of sending
+//!   the column to an artificial bound. Once the perturbed problem is optimal the real
+//!   costs come back and the run continues from that basis without either, so every
+//!   answer is the real LP's;
 //! * the dual objective grows monotonically, so a node whose objective passes the
-//!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`];
+//!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`] (not while costs are
+//!   perturbed or shifted: that objective bounds the perturbed problem only);
 //! * a [`Deadline`] is checked at every pivot ([`SimplexOutcome::TimeLimit`]).
 //!
 //! Quadratic objectives are not handled here (the branch and bound uses Clarabel for
@@ -182,8 +192,15 @@ pub struct DualSimplex {
     settings: SimplexSettings,
     deadline: Option<Deadline>,
     artificial_bound: f64,
+    /// Columns whose cost a degenerate run perturbed, with their real costs (empty
+    /// outside a run: every exit of the loop restores them).
+    perturbed: Vec<(usize, f64)>,
+    /// Consecutive degenerate pivots after which a run perturbs the costs.
+    perturb_after: usize,
     /// Pivots of the last solve.
     pub iterations: usize,
+    /// Cost perturbations over this solver's life (a statistic).
+    pub perturbations: usize,
 }
 
 /// "Not in the basis" marker of `pos`.
@@ -258,7 +275,10 @@ impl DualSimplex {
             settings,
             deadline: None,
             artificial_bound: ARTIFICIAL,
+            perturbed: Vec::new(),
+            perturb_after: dual::PERTURB_AFTER,
             iterations: 0,
+            perturbations: 0,
         };
         s.set_basis(&s.slack_basis());
         Some(s)
@@ -465,6 +485,12 @@ impl DualSimplex {
 
 #[cfg(test)]
 impl DualSimplex {
+    /// Perturb the costs after the first pivot, degenerate or not, instead of after
+    /// [`dual::PERTURB_AFTER`] degenerate ones.
+    fn perturb_after_first_pivot(&mut self) {
+        self.perturb_after = 0;
+    }
+
     /// Take the LU's hypersparse solve paths whatever the basis size.
     fn force_sparse_solves(&mut self) {
         self.lu.force_sparse = true;

@@ -79,13 +79,22 @@ impl DualSimplex {
         }
         for i in 0..self.m {
             let j = self.n + i;
-            self.d[j] = if self.pos[j] != NONE { 0.0 } else { y[i] };
+            // Logical `i` is the column `−e_i`; its cost is zero unless perturbed.
+            self.d[j] = if self.pos[j] != NONE {
+                0.0
+            } else {
+                self.cost[j] + y[i]
+            };
         }
     }
 
     /// Put every nonbasic column at the bound its reduced cost asks for (artificial if
-    /// missing) and set its value.
-    fn place_nonbasic(&mut self) {
+    /// missing) and set its value. With `shift`, a reduced cost that is wrong for the
+    /// column's only finite bound by at most [`SHIFT_MAX`] (rounding, or Harris'
+    /// tolerance at work) is zeroed by shifting the column's cost (Koberstein 2005,
+    /// §6.2.2.3; restored with the perturbation) instead of sending the column to an
+    /// artificial bound, whose `±1e7` would undo the progress of the run.
+    fn place_nonbasic(&mut self, shift: bool) {
         let tol = self.settings.dual_tol;
         self.n_artificial = 0;
         for j in 0..self.n + self.m {
@@ -93,8 +102,19 @@ impl DualSimplex {
                 self.artificial[j] = false;
                 continue;
             }
-            let (l, h, d) = (self.lo[j], self.hi[j], self.d[j]);
+            let (l, h) = (self.lo[j], self.hi[j]);
             let (lf, hf) = (l.is_finite(), h.is_finite());
+            if shift {
+                let d = self.d[j];
+                let wrong = (d < -tol && !hf && self.status[j] == ColStatus::Lower && lf)
+                    || (d > tol && !lf && self.status[j] == ColStatus::Upper && hf);
+                if wrong && d.abs() <= SHIFT_MAX * (1.0 + self.cost[j].abs()) {
+                    self.perturbed.push((j, self.cost[j]));
+                    self.cost[j] -= d;
+                    self.d[j] = 0.0;
+                }
+            }
+            let d = self.d[j];
             let want = if (lf && hf && l == h) || d > tol {
                 ColStatus::Lower
             } else if d < -tol {
@@ -167,13 +187,14 @@ impl DualSimplex {
         }
     }
 
-    /// Factorise and recompute duals, nonbasic placement and primal values.
-    fn reinvert(&mut self) -> bool {
+    /// Factorise and recompute duals, nonbasic placement (`shift`: see
+    /// [`place_nonbasic`](Self::place_nonbasic)) and primal values.
+    fn reinvert(&mut self, shift: bool) -> bool {
         if !self.refactor() {
             return false;
         }
         self.compute_duals();
-        self.place_nonbasic();
+        self.place_nonbasic(shift);
         self.compute_primal();
         true
     }
@@ -372,13 +393,53 @@ impl DualSimplex {
         }
     }
 
+    /// Perturb the costs of the nonbasic columns against dual degeneracy (Wolfe's
+    /// method in its dual form; Koberstein 2005, §6.2.2.3): `c_j` moves by
+    /// `ξ_j (1 + |c_j|)` in the direction that makes its reduced cost more feasible
+    /// (up at a lower bound, down at an upper one), with `ξ_j` in
+    /// `[1, 2) · PERTURB_BASE` from a hash of `j`, so the result is the same on every
+    /// platform. The reduced costs move by the same amounts; the duals `y` do not
+    /// change. Fixed and free nonbasic columns are left as they are.
+    fn perturb(&mut self) {
+        for j in 0..self.n + self.m {
+            let sign = match self.status[j] {
+                ColStatus::Lower => 1.0,
+                ColStatus::Upper => -1.0,
+                ColStatus::Basic | ColStatus::Zero => continue,
+            };
+            if self.lo[j] == self.hi[j] {
+                continue;
+            }
+            let c = self.cost[j];
+            let delta = sign * PERTURB_BASE * (1.0 + unit_hash(j as u64)) * (1.0 + c.abs());
+            self.perturbed.push((j, c));
+            self.cost[j] = c + delta;
+            self.d[j] += delta;
+        }
+        self.perturbations += 1;
+    }
+
+    /// Restore the costs [`perturb`](Self::perturb) changed; whether there were any.
+    /// The reduced costs are left stale: the caller recomputes them or returns.
+    pub(super) fn unperturb(&mut self) -> bool {
+        if self.perturbed.is_empty() {
+            return false;
+        }
+        // Latest first, so a column shifted twice gets its first (real) cost back.
+        for &(j, c) in self.perturbed.iter().rev() {
+            self.cost[j] = c;
+        }
+        self.perturbed.clear();
+        true
+    }
+
     /// The dual simplex loop from the current basis.
     pub(super) fn run(&mut self, cutoff: f64) -> RunEnd {
         if !self.factored && !self.refactor() {
             return RunEnd::Failed;
         }
         self.compute_duals();
-        self.place_nonbasic();
+        self.place_nonbasic(true);
         self.compute_primal();
         let (n, m) = (self.n, self.m);
         // Hypersparse work vectors (each lists its possible nonzeros, so clearing and the
@@ -395,8 +456,23 @@ impl DualSimplex {
         self.track_all(&mut infeasible);
         let mut nz = Vec::new();
         let mut mark = vec![false; n + m];
+        // Consecutive pivots with a zero dual step, and whether this run may still
+        // perturb the costs (once: after the clean-up it runs to the end unperturbed).
+        let mut degenerate = 0usize;
+        let mut may_perturb = true;
+        let mut perturbed_costs = false;
         loop {
             let Some((r, low)) = self.price(&infeasible) else {
+                if self.unperturb() {
+                    // Optimal for the perturbed costs: the true reduced costs, then the
+                    // few pivots that clean up what the perturbation hid.
+                    may_perturb = false;
+                    self.compute_duals();
+                    self.place_nonbasic(false);
+                    self.compute_primal();
+                    self.track_all(&mut infeasible);
+                    continue;
+                }
                 // Optimal for the artificially bounded problem; optimal for the real one
                 // too when no artificial bound carries a reduced cost.
                 let tol = self.settings.dual_tol;
@@ -409,9 +485,11 @@ impl DualSimplex {
                 };
             };
             if self.iterations >= self.settings.max_iter {
+                self.unperturb();
                 return RunEnd::Failed;
             }
             if self.deadline.is_some_and(|d| d.expired()) {
+                self.unperturb();
                 return RunEnd::TimeLimit;
             }
             self.iterations += 1;
@@ -430,12 +508,15 @@ impl DualSimplex {
             let Some((q, t)) = res else {
                 // Confirm a dual ray on a fresh factorisation before trusting it.
                 if self.lu.updates() > 0 {
-                    if !self.reinvert() {
+                    if !self.reinvert(may_perturb) {
+                        self.unperturb();
                         return RunEnd::Failed;
                     }
                     self.track_all(&mut infeasible);
                     continue;
                 }
+                // A dual ray does not depend on the costs: the real ones are restored.
+                self.unperturb();
                 if self.n_artificial > 0 {
                     // Infeasible only within the artificial bounds.
                     return RunEnd::Artificial;
@@ -453,7 +534,8 @@ impl DualSimplex {
             col.ftran(&mut self.lu);
             let (ac, ar) = (col.v[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
-                if self.lu.updates() == 0 || !self.reinvert() {
+                if self.lu.updates() == 0 || !self.reinvert(may_perturb) {
+                    self.unperturb();
                     return RunEnd::Failed;
                 }
                 self.track_all(&mut infeasible);
@@ -517,12 +599,23 @@ impl DualSimplex {
             // Position `r` (now `q`) is among them: `col[r] = ac ≠ 0`.
             self.track(&mut infeasible, &col.nz);
             if self.lu.updates() >= REFACTOR {
-                if !self.reinvert() {
+                if !self.reinvert(may_perturb) {
+                    self.unperturb();
                     return RunEnd::Failed;
                 }
                 self.track_all(&mut infeasible);
             }
-            if cutoff.is_finite() && self.n_artificial == 0 {
+            degenerate = if t > DEGENERATE_STEP {
+                0
+            } else {
+                degenerate + 1
+            };
+            if may_perturb && degenerate >= self.perturb_after && !perturbed_costs {
+                perturbed_costs = true;
+                self.perturb();
+            }
+            // The perturbed dual objective bounds the perturbed problem only.
+            if cutoff.is_finite() && self.n_artificial == 0 && self.perturbed.is_empty() {
                 let z = self.objective();
                 if z > cutoff + 1e-9 * (1.0 + cutoff.abs()) {
                     return RunEnd::Cutoff(z);
@@ -654,6 +747,28 @@ impl InfeasibleRows {
             self.at[i] = NONE;
         }
     }
+}
+
+/// A dual step at most this long counts as degenerate.
+const DEGENERATE_STEP: f64 = 1e-12;
+/// Consecutive degenerate pivots after which the costs are perturbed. Long runs of zero
+/// dual steps are what stalled the LPs of the larger STL planning problems (Σ‖u‖₁ with
+/// T ≥ 20: 20,000 pivots, then Clarabel); shorter ones are ordinary, and perturbing
+/// them measured worse on the suite (node counts up on 24 of 88 instances at 50).
+pub(super) const PERTURB_AFTER: usize = 1000;
+/// Largest reduced-cost error (relative to `1 + |c_j|`) removed by a cost shift.
+const SHIFT_MAX: f64 = 1e-6;
+/// Relative size of a cost perturbation (HiGHS's base is 5e-7).
+const PERTURB_BASE: f64 = 5e-7;
+
+/// A number in `[0, 1)` from `k` (SplitMix64's finaliser; integer arithmetic, so the
+/// same on every platform).
+fn unit_hash(k: u64) -> f64 {
+    let mut z = k.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// `max(v, 0)` with a positive zero on every platform.

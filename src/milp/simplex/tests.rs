@@ -176,14 +176,22 @@ fn agree(s: &mut DualSimplex, p: &MilpProblem, lo: &[f64], hi: &[f64], tag: &str
 
 #[test]
 fn random_lps_agree_with_clarabel_cold_and_warm() {
-    random_lp_sequences(false);
+    random_lp_sequences(false, false);
 }
 
 /// The same LPs with the hypersparse solves forced on (the dual loop's nonzero lists
 /// then hold results of the depth-first reach; natively they start at 1000 rows).
 #[test]
 fn random_lps_agree_with_clarabel_with_hypersparse_solves() {
-    random_lp_sequences(true);
+    random_lp_sequences(true, false);
+}
+
+/// The same LPs with the costs perturbed after the first pivot (natively after 1000
+/// degenerate ones in a row), so the perturbation, the cost shifts and the clean-up on
+/// the real costs run on most of them: the answers must be those of the real LP.
+#[test]
+fn random_lps_agree_with_clarabel_with_perturbed_costs() {
+    random_lp_sequences(false, true);
 }
 
 /// A single integrator over 1200 steps, `x_{t+1} = x_t + u_t`, `|u_t| <= 1`, `x_t` in a
@@ -228,14 +236,17 @@ fn long_horizon_lp_agrees_with_clarabel() {
     }
 }
 
-fn random_lp_sequences(sparse: bool) {
+fn random_lp_sequences(sparse: bool, perturb_early: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let (mut solved, mut total) = (0, 0);
+    let (mut solved, mut total, mut perturbed) = (0, 0, 0);
     for case in 0..300 {
         let p = random_lp(&mut rng);
         let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
         if sparse {
             s.force_sparse_solves();
+        }
+        if perturb_early {
+            s.perturb_after_first_pivot();
         }
         let (mut lo, mut hi) = bounds(&p);
         total += 1;
@@ -262,6 +273,14 @@ fn random_lp_sequences(sparse: bool) {
             let tag = format!("case {case} step {step}");
             solved += agree(&mut s, &p, &lo, &hi, &tag) as usize;
         }
+        perturbed += usize::from(s.perturbations > 0);
+    }
+    if perturb_early {
+        eprintln!("{perturbed} of 300 LPs perturbed");
+        assert!(
+            perturbed >= 100,
+            "the perturbation ran on {perturbed} LPs only"
+        );
     }
     // Failures (artificial bounds left active) go to Clarabel; they must stay rare.
     eprintln!("{solved} of {total} concluded");
