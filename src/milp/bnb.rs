@@ -8,7 +8,8 @@
 //!
 //! Pipeline of one solve:
 //! 1. normalise (merge duplicate coefficients) and presolve at the root
-//!    (`src/milp/presolve.rs`: implied bounds, big-M coefficient tightening);
+//!    (`src/milp/presolve.rs`: implied bounds, big-M coefficient tightening, probing the
+//!    binaries for infeasibility);
 //! 2. best-bound search with depth-first plunging: after a node is branched, one child
 //!    is processed at once, the other goes to a priority queue ordered by bound;
 //! 3. at each node: row-activity propagation (`src/milp/propagate.rs`) from the parent's

@@ -22,12 +22,34 @@
 //!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
 //!    branching alone cannot when the variables are unbounded.
 //!
+//! 4. *Probing for infeasibility.* Each binary still free is fixed to 0 and to 1 in
+//!    turn and the rows propagated from it (the worklist of [`propagate_from`]); a
+//!    side whose propagation empties the box is impossible, so the binary takes the
+//!    other value, and the next binaries are probed in the narrowed box. When both
+//!    sides of a binary are impossible the problem is infeasible. This is how the
+//!    suite's infeasible STL problems (T = 14: the targets cannot all be reached) are
+//!    proven at 0 nodes instead of 7–765. Only that verdict is used: the fixings and
+//!    bounds found on the way are dropped, so a feasible problem is presolved exactly
+//!    as without probing. (Applying them measured mixed on the suite, 134 → 176 nodes
+//!    on multi-target-t15-l1, and would change every closed loop of the paper.) At
+//!    most three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped
+//!    by the time limit.
+//!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
 
+use super::clock::Deadline;
 use super::model::is_inf;
 use super::model::{MilpProblem, VarKind};
-use super::propagate::propagate_with_step;
+use super::propagate::{propagate_from, propagate_with_step, ColumnRows};
+
+/// Probing is skipped when binaries × (columns + rows) exceeds this (each probe copies
+/// the box and visits at most `PROBE_VISITS · rows` rows).
+pub const PROBE_WORK: usize = 50_000_000;
+/// Row visits of one probe's propagation, per row of the problem.
+const PROBE_VISITS: usize = 20;
+/// Rounds of probing over the binaries.
+const PROBE_ROUNDS: usize = 3;
 
 /// Outcome of the presolve.
 pub enum Presolved {
@@ -37,11 +59,15 @@ pub enum Presolved {
     Infeasible,
 }
 
-/// Presolve a normalised problem (see [`MilpProblem::normalized`]).
-pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
+/// Presolve a normalised problem (see [`MilpProblem::normalized`]); probing stops at
+/// `deadline`.
+pub fn presolve(p: &MilpProblem, passes: usize, deadline: &Deadline) -> Presolved {
     let mut lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
     let mut hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
     if !propagate_with_step(p, &mut lo, &mut hi, passes, 1e-6) {
+        return Presolved::Infeasible;
+    }
+    if probe_proves_infeasible(p, &lo, &hi, deadline) {
         return Presolved::Infeasible;
     }
     let mut q = p.clone();
@@ -152,4 +178,58 @@ fn gcd_sides(q: &mut MilpProblem) -> bool {
         }
     }
     true
+}
+
+/// Probing on the binaries (module docs, 4.): whether some binary can take neither
+/// value in the box `lo`, `hi` (already propagated).
+fn probe_proves_infeasible(p: &MilpProblem, lo: &[f64], hi: &[f64], deadline: &Deadline) -> bool {
+    let (n, m) = (p.vars.len(), p.rows.len());
+    let binary = |j: usize, lo: &[f64], hi: &[f64]| {
+        p.vars[j].kind != VarKind::Continuous && lo[j] == 0.0 && hi[j] == 1.0
+    };
+    let n_bin = (0..n).filter(|&j| binary(j, lo, hi)).count();
+    if n_bin == 0 || n_bin.saturating_mul(n + m) > PROBE_WORK {
+        return false;
+    }
+    let cr = ColumnRows::new(p);
+    let (mut lo, mut hi) = (lo.to_vec(), hi.to_vec());
+    let (mut lo0, mut hi0) = (lo.clone(), hi.clone());
+    let (mut lo1, mut hi1) = (lo.clone(), hi.clone());
+    for _ in 0..PROBE_ROUNDS {
+        let mut fixed = false;
+        for j in 0..n {
+            if !binary(j, &lo, &hi) {
+                continue;
+            }
+            if deadline.expired() {
+                return false;
+            }
+            lo0.copy_from_slice(&lo);
+            hi0.copy_from_slice(&hi);
+            hi0[j] = 0.0;
+            let zero = propagate_from(p, &cr, (&mut lo0, &mut hi0), &[j], PROBE_VISITS * m);
+            lo1.copy_from_slice(&lo);
+            hi1.copy_from_slice(&hi);
+            lo1[j] = 1.0;
+            let one = propagate_from(p, &cr, (&mut lo1, &mut hi1), &[j], PROBE_VISITS * m);
+            match (zero, one) {
+                (false, false) => return true,
+                (false, true) => {
+                    std::mem::swap(&mut lo, &mut lo1);
+                    std::mem::swap(&mut hi, &mut hi1);
+                    fixed = true;
+                }
+                (true, false) => {
+                    std::mem::swap(&mut lo, &mut lo0);
+                    std::mem::swap(&mut hi, &mut hi0);
+                    fixed = true;
+                }
+                (true, true) => {}
+            }
+        }
+        if !fixed {
+            break;
+        }
+    }
+    false
 }

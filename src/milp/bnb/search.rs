@@ -103,7 +103,7 @@ fn solve_min(
     clock: Clock,
 ) -> MilpSolution {
     let p = if s.presolve_passes > 0 {
-        match presolve(p, s.presolve_passes) {
+        match presolve(p, s.presolve_passes, &Deadline::new(clock, s.time_limit)) {
             Presolved::Problem(q) => q,
             Presolved::Infeasible => {
                 return MilpSolution {

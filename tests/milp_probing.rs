@@ -1,0 +1,88 @@
+//! Probing on the binaries at the root (src/milp/presolve.rs, item 4): infeasibility that
+//! row propagation alone does not see, proven before the first node.
+
+mod milp_support;
+#[allow(dead_code)]
+#[path = "../benches/stl-suite/problems.rs"]
+mod problems;
+
+use milp_support::suite::first_step_of;
+use problems::Set;
+use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver, SolveStatus};
+
+fn solve(p: &MilpProblem, s: BnbSettings) -> riskstl::milp::MilpSolution {
+    BranchAndBound::new(s).solve(p, None).unwrap()
+}
+
+/// `a + b = 1`, `x ∈ [0, 10]`; `a = 1` forces `x ≥ 6` and (with `b = 0`) `x ≤ 5`;
+/// `b = 1` forces the same pair. By hand: each of the two integer points empties `x`,
+/// so the problem is infeasible, while the relaxation at `a = b = 1/2` is feasible
+/// (`x ∈ [3, 7.5]`) and no single row implies anything on the box.
+fn two_dead_ends() -> MilpProblem {
+    let mut p = MilpProblem::new("two-dead-ends");
+    let x = p.add_continuous("x", 0.0, 10.0);
+    let a = p.add_binary("a");
+    let b = p.add_binary("b");
+    p.add_eq("one", vec![(a, 1.0), (b, 1.0)], 1.0);
+    p.add_ge("a_high", vec![(x, 1.0), (a, -6.0)], 0.0);
+    p.add_le("b0_low", vec![(x, 1.0), (b, -5.0)], 5.0);
+    p.add_ge("b_high", vec![(x, 1.0), (b, -6.0)], 0.0);
+    p.add_le("a0_low", vec![(x, 1.0), (a, -5.0)], 5.0);
+    p.objective = vec![(x, 1.0)];
+    p
+}
+
+#[test]
+fn probing_proves_two_dead_ends_infeasible_at_the_root() {
+    let p = two_dead_ends();
+    let probed = solve(&p, BnbSettings::default());
+    assert_eq!(probed.status, SolveStatus::Infeasible);
+    assert_eq!(probed.nodes, 0, "{probed:?}");
+    // Without the presolve (probing included) the branch and bound agrees, after
+    // branching: the relaxation alone cannot see it.
+    let branched = solve(
+        &p,
+        BnbSettings {
+            presolve_passes: 0,
+            ..BnbSettings::default()
+        },
+    );
+    assert_eq!(branched.status, SolveStatus::Infeasible);
+    assert!(branched.nodes > 0, "{branched:?}");
+}
+
+/// A feasible problem keeps its optimum: the same structure with `x ≤ 6` allowed
+/// when `b = 0` (by hand: `a = 1, x = 6`, objective 6).
+#[test]
+fn probing_keeps_a_feasible_optimum() {
+    let mut p = two_dead_ends();
+    let row = p.rows.iter_mut().find(|r| r.name == "b0_low").unwrap();
+    row.upper = 6.0;
+    let s = solve(&p, BnbSettings::default());
+    assert_eq!(s.status, SolveStatus::Optimal);
+    assert!((s.objective.unwrap() - 6.0).abs() < 1e-6, "{s:?}");
+}
+
+/// The suite's infeasible T = 14 instances (HiGHS and Gurobi agree, scripts/bench-stl-suite
+/// full): the targets cannot all be visited in 14 steps. Probing proves it before the
+/// first node; the branch and bound needed 58–765 nodes before.
+#[test]
+fn suite_infeasible_instances_at_zero_nodes() {
+    for name in [
+        "multi-target-t14-feas",
+        "multi-target-t14-l1",
+        "either-or-t14-feas",
+    ] {
+        let inst = Set::Full
+            .instances()
+            .into_iter()
+            .find(|i| i.name() == name)
+            .unwrap();
+        let s = solve(
+            &first_step_of(&inst.scenario_json()),
+            BnbSettings::default(),
+        );
+        assert_eq!(s.status, SolveStatus::Infeasible, "{name}");
+        assert_eq!(s.nodes, 0, "{name}: {s:?}");
+    }
+}
