@@ -22,18 +22,21 @@
 //!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
 //!    branching alone cannot when the variables are unbounded.
 //!
-//! 4. *Probing for infeasibility.* Each binary still free is fixed to 0 and to 1 in
-//!    turn and the rows propagated from it (the worklist of [`propagate_from`]); a
-//!    side whose propagation empties the box is impossible, so the binary takes the
-//!    other value, and the next binaries are probed in the narrowed box. When both
-//!    sides of a binary are impossible the problem is infeasible. This is how the
-//!    suite's infeasible STL problems (T = 14: the targets cannot all be reached) are
-//!    proven at 0 nodes instead of 7–765. Only that verdict is used: the fixings and
-//!    bounds found on the way are dropped, so a feasible problem is presolved exactly
-//!    as without probing. (Applying them measured mixed on the suite, 134 → 176 nodes
-//!    on multi-target-t15-l1, and would change every closed loop of the paper.) At
-//!    most three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped
-//!    by the time limit.
+//! 4. *Probing for infeasibility* ([`probe_proves_infeasible`], called by the branch
+//!    and bound after the root node when the root found no incumbent: on the suite's
+//!    feasible problems it cost 6–30 ms, more than many whole solves, so it runs only
+//!    where the search would otherwise start). Each binary still free is fixed to 0
+//!    and to 1 in turn and the rows propagated from it (the worklist of
+//!    [`propagate_from`]); a side whose propagation empties the box is impossible, so
+//!    the binary takes the other value, and the next binaries are probed in the
+//!    narrowed box. When both sides of a binary are impossible the problem is
+//!    infeasible. This is how the suite's infeasible STL problems (T = 14: the targets
+//!    cannot all be reached) are proven at the root instead of after 7–765 nodes. Only
+//!    that verdict is used: the fixings found on the way are dropped, so a feasible
+//!    problem is solved exactly as without probing. (Applying them measured mixed on
+//!    the suite, 134 → 176 nodes on multi-target-t15-l1, and would change every closed
+//!    loop of the paper.) At most three rounds over the binaries, skipped above
+//!    [`PROBE_WORK`] and stopped by the time limit.
 //!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
@@ -59,15 +62,11 @@ pub enum Presolved {
     Infeasible,
 }
 
-/// Presolve a normalised problem (see [`MilpProblem::normalized`]); probing stops at
-/// `deadline`.
-pub fn presolve(p: &MilpProblem, passes: usize, deadline: &Deadline) -> Presolved {
+/// Presolve a normalised problem (see [`MilpProblem::normalized`]).
+pub fn presolve(p: &MilpProblem, passes: usize) -> Presolved {
     let mut lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
     let mut hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
     if !propagate_with_step(p, &mut lo, &mut hi, passes, 1e-6) {
-        return Presolved::Infeasible;
-    }
-    if probe_proves_infeasible(p, &lo, &hi, deadline) {
         return Presolved::Infeasible;
     }
     let mut q = p.clone();
@@ -182,7 +181,12 @@ fn gcd_sides(q: &mut MilpProblem) -> bool {
 
 /// Probing on the binaries (module docs, 4.): whether some binary can take neither
 /// value in the box `lo`, `hi` (already propagated).
-fn probe_proves_infeasible(p: &MilpProblem, lo: &[f64], hi: &[f64], deadline: &Deadline) -> bool {
+pub fn probe_proves_infeasible(
+    p: &MilpProblem,
+    lo: &[f64],
+    hi: &[f64],
+    deadline: &Deadline,
+) -> bool {
     let (n, m) = (p.vars.len(), p.rows.len());
     let binary = |j: usize, lo: &[f64], hi: &[f64]| {
         p.vars[j].kind != VarKind::Continuous && lo[j] == 0.0 && hi[j] == 1.0

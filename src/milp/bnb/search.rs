@@ -3,7 +3,7 @@
 use super::super::clock::{Clock, Deadline};
 use super::super::conic::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
-use super::super::presolve::{presolve, Presolved};
+use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::pseudocost::PseudoCosts;
@@ -103,7 +103,7 @@ fn solve_min(
     clock: Clock,
 ) -> MilpSolution {
     let p = if s.presolve_passes > 0 {
-        match presolve(p, s.presolve_passes, &Deadline::new(clock, s.time_limit)) {
+        match presolve(p, s.presolve_passes) {
             Presolved::Problem(q) => q,
             Presolved::Infeasible => {
                 return MilpSolution {
@@ -441,6 +441,13 @@ impl<'a> Search<'a> {
             if self.unbounded {
                 return self.finish(SolveStatus::Unbounded);
             }
+            if self.nodes == 1
+                && !children.is_empty()
+                && self.root_needs_search_and_probing_refutes()
+            {
+                self.heap.clear();
+                return self.finish(SolveStatus::Infeasible);
+            }
             if self.timed_out {
                 // The node whose relaxation was stopped went back to the queue; its
                 // children (if strong branching had made them) keep their bounds.
@@ -465,6 +472,21 @@ impl<'a> Search<'a> {
             SolveStatus::Infeasible
         };
         self.finish(status)
+    }
+
+    /// After a root that left the search open without an incumbent: whether probing
+    /// the binaries (src/milp/presolve.rs, item 4) proves the problem infeasible.
+    /// Only with the presolve on (`presolve_passes > 0`).
+    fn root_needs_search_and_probing_refutes(&self) -> bool {
+        self.incumbent.is_none()
+            && !self.timed_out
+            && self.s.presolve_passes > 0
+            && probe_proves_infeasible(
+                self.p,
+                &self.root_lo,
+                &self.root_hi,
+                &Deadline::new(self.clock, self.s.time_limit),
+            )
     }
 
     /// Continue the plunge with `n` unless its bound is in the worse half of the gap
