@@ -441,10 +441,7 @@ impl<'a> Search<'a> {
             if self.unbounded {
                 return self.finish(SolveStatus::Unbounded);
             }
-            if self.nodes == 1
-                && !children.is_empty()
-                && self.root_needs_search_and_probing_refutes()
-            {
+            if self.nodes == 1 && !children.is_empty() && self.probing_refutes_open_root() {
                 self.heap.clear();
                 return self.finish(SolveStatus::Infeasible);
             }
@@ -477,7 +474,7 @@ impl<'a> Search<'a> {
     /// After a root that left the search open without an incumbent: whether probing
     /// the binaries (src/milp/presolve.rs, item 4) proves the problem infeasible.
     /// Only with the presolve on (`presolve_passes > 0`).
-    fn root_needs_search_and_probing_refutes(&self) -> bool {
+    fn probing_refutes_open_root(&self) -> bool {
         self.incumbent.is_none()
             && !self.timed_out
             && self.s.presolve_passes > 0

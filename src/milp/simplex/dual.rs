@@ -419,9 +419,10 @@ impl DualSimplex {
         self.perturbations += 1;
     }
 
-    /// Restore the costs [`perturb`](Self::perturb) changed; whether there were any.
-    /// The reduced costs are left stale: the caller recomputes them or returns.
-    pub(super) fn unperturb(&mut self) -> bool {
+    /// Restore the costs [`perturb`](Self::perturb) and the shifts changed; whether
+    /// there were any. The reduced costs are left stale: the caller recomputes them or
+    /// returns.
+    fn unperturb(&mut self) -> bool {
         if self.perturbed.is_empty() {
             return false;
         }
@@ -433,8 +434,16 @@ impl DualSimplex {
         true
     }
 
-    /// The dual simplex loop from the current basis.
+    /// The dual simplex loop from the current basis. Every way out restores the real
+    /// costs (a dual ray does not depend on them; the other ends report no point).
     pub(super) fn run(&mut self, cutoff: f64) -> RunEnd {
+        let end = self.run_loop(cutoff);
+        self.unperturb();
+        end
+    }
+
+    /// [`run`](Self::run) without the final restore of the costs.
+    fn run_loop(&mut self, cutoff: f64) -> RunEnd {
         if !self.factored && !self.refactor() {
             return RunEnd::Failed;
         }
@@ -485,11 +494,9 @@ impl DualSimplex {
                 };
             };
             if self.iterations >= self.settings.max_iter {
-                self.unperturb();
                 return RunEnd::Failed;
             }
             if self.deadline.is_some_and(|d| d.expired()) {
-                self.unperturb();
                 return RunEnd::TimeLimit;
             }
             self.iterations += 1;
@@ -509,14 +516,11 @@ impl DualSimplex {
                 // Confirm a dual ray on a fresh factorisation before trusting it.
                 if self.lu.updates() > 0 {
                     if !self.reinvert(may_perturb) {
-                        self.unperturb();
                         return RunEnd::Failed;
                     }
                     self.track_all(&mut infeasible);
                     continue;
                 }
-                // A dual ray does not depend on the costs: the real ones are restored.
-                self.unperturb();
                 if self.n_artificial > 0 {
                     // Infeasible only within the artificial bounds.
                     return RunEnd::Artificial;
@@ -535,7 +539,6 @@ impl DualSimplex {
             let (ac, ar) = (col.v[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
                 if self.lu.updates() == 0 || !self.reinvert(may_perturb) {
-                    self.unperturb();
                     return RunEnd::Failed;
                 }
                 self.track_all(&mut infeasible);
@@ -600,7 +603,6 @@ impl DualSimplex {
             self.track(&mut infeasible, &col.nz);
             if self.lu.updates() >= REFACTOR {
                 if !self.reinvert(may_perturb) {
-                    self.unperturb();
                     return RunEnd::Failed;
                 }
                 self.track_all(&mut infeasible);
