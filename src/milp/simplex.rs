@@ -93,6 +93,10 @@ pub struct Basis {
 pub struct WarmStart {
     basis: Basis,
     weights: Vec<f64>,
+    /// The LU's [`mark`](lu::BasisLu::mark) when the basis was factorised (with its
+    /// updates): restoring it while that factorisation is current drops the later
+    /// updates instead of factorising again.
+    lu_mark: Option<lu::Mark>,
 }
 
 /// Tolerances and limits of a dual simplex solve.
@@ -323,12 +327,33 @@ impl DualSimplex {
         WarmStart {
             basis: self.basis(),
             weights: self.weights.clone(),
+            lu_mark: self.factored.then(|| self.lu.mark()),
         }
     }
 
-    /// Start the next solve from `w` (no-op when it is the current basis).
+    /// Start the next solve from `w` (no-op when it is the current basis). When the
+    /// factorisation `w` was taken under is still current (a strong-branching child
+    /// back to its parent, a plunge back up), the updates made since are dropped
+    /// instead of factorising again; a basis with the current basic columns keeps the
+    /// factorisation as it is.
     pub fn restore(&mut self, w: &WarmStart) {
         if w.basis.head == self.head && w.basis.status == self.status {
+            return;
+        }
+        let keep = self.factored
+            && w.weights.len() == self.m
+            && w.basis.status.len() == self.n + self.m
+            && (w.basis.head == self.head || w.lu_mark.is_some_and(|k| self.lu.truncate(k)));
+        if keep {
+            for &j in &self.head {
+                self.pos[j] = NONE;
+            }
+            self.head.clone_from(&w.basis.head);
+            for (i, &j) in self.head.iter().enumerate() {
+                self.pos[j] = i;
+            }
+            self.status.clone_from(&w.basis.status);
+            self.weights.copy_from_slice(&w.weights);
             return;
         }
         self.set_basis(&w.basis);

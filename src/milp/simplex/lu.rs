@@ -30,6 +30,8 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 /// Entries below this magnitude are dropped from the factors and etas.
 const DROP: f64 = 1e-14;
 /// Threshold of the partial pivoting: a pivot is at least this fraction of its column's
@@ -223,7 +225,27 @@ impl Active {
 struct Etas {
     pos: Vec<usize>,
     piv: Vec<f64>,
+    /// Name of each update (see [`Mark`]).
+    name: Vec<u64>,
     lines: Lines,
+}
+
+/// Names handed out by this process to factorisations and eta updates (see [`Mark`]).
+static NAMES: AtomicU64 = AtomicU64::new(0);
+
+fn fresh_name() -> u64 {
+    NAMES.fetch_add(1, Ordering::Relaxed) + 1
+}
+
+/// A point in a factorisation's update sequence: the number of updates and the name of
+/// the last one (of the factorisation when there are none). Names are unique in the
+/// process and the eta file only grows at its end or is cut back, so an LU whose
+/// update `count - 1` still carries that name holds the same factors and updates up
+/// to the mark, whichever solver or clone made it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Mark {
+    count: usize,
+    name: u64,
 }
 
 /// A factorised basis.
@@ -266,6 +288,8 @@ pub(super) struct BasisLu {
     etas: Etas,
     work: Vec<f64>,
     active: Active,
+    /// Name of the factorisation (see [`Mark`]).
+    name: u64,
 }
 
 /// The factorisation found the basis (numerically) singular at these basis positions;
@@ -287,8 +311,10 @@ impl BasisLu {
     pub(super) fn factor<C: AsRef<[(usize, f64)]>>(&mut self, cols: &[C]) -> Result<(), Singular> {
         let m = cols.len();
         self.m = m;
+        self.name = fresh_name();
         self.etas.pos.clear();
         self.etas.piv.clear();
+        self.etas.name.clear();
         self.etas.lines.clear();
         self.prow.clear();
         self.pcol.clear();
@@ -578,6 +604,38 @@ impl BasisLu {
     /// Number of eta updates since the last factorisation.
     pub(super) fn updates(&self) -> usize {
         self.etas.pos.len()
+    }
+
+    /// Where this LU is in its update sequence: a basis snapshot taken here can be
+    /// recovered with [`truncate`](Self::truncate) while those updates are still held.
+    pub(super) fn mark(&self) -> Mark {
+        let count = self.updates();
+        let name = count
+            .checked_sub(1)
+            .map_or(self.name, |k| self.etas.name[k]);
+        Mark { count, name }
+    }
+
+    /// Return to the basis of `mark` by dropping the updates made since; `false` (and
+    /// nothing changed) when this LU no longer holds the updates up to `mark`.
+    pub(super) fn truncate(&mut self, mark: Mark) -> bool {
+        let k = mark.count;
+        let held = match k.checked_sub(1) {
+            None => self.name == mark.name,
+            Some(i) => self.etas.name.get(i) == Some(&mark.name),
+        };
+        if !held {
+            return false;
+        }
+        let e = &mut self.etas;
+        e.pos.truncate(k);
+        e.piv.truncate(k);
+        e.name.truncate(k);
+        let end = e.lines.start[k];
+        e.lines.start.truncate(k + 1);
+        e.lines.idx.truncate(end);
+        e.lines.val.truncate(end);
+        true
     }
 
     /// Nonzeros of `L`, `U` (diagonal included) and the eta file.
@@ -933,6 +991,7 @@ impl BasisLu {
         self.etas.lines.close();
         self.etas.pos.push(r);
         self.etas.piv.push(alpha[r]);
+        self.etas.name.push(fresh_name());
     }
 }
 
@@ -1406,6 +1465,76 @@ mod tests {
         }
     }
 
+    /// One random eta update of `lu` (a pivot of safe size), mirrored in `cols`.
+    /// The new column has 1 to `max_entries` entries.
+    fn random_update(lu: &mut BasisLu, cols: &mut Cols, rng: &mut Rng, max_entries: usize) {
+        let m = cols.len();
+        loop {
+            let r = rng.below(m);
+            let newcol: Vec<(usize, f64)> = (0..1 + rng.below(max_entries))
+                .map(|_| (rng.below(m), 2.0 * rng.unif() - 1.0))
+                .collect();
+            let mut alpha = vec![0.0; m];
+            for &(i, v) in &newcol {
+                alpha[i] += v;
+            }
+            lu.ftran(&mut alpha);
+            // The simplex only pivots on entries of a safe size.
+            if alpha[r].abs() >= 0.1 {
+                lu.update(r, &alpha, &(0..m).collect::<Vec<_>>());
+                cols[r] = newcol;
+                return;
+            }
+        }
+    }
+
+    #[test]
+    fn truncation_returns_to_the_marked_basis_and_refuses_stale_marks() {
+        let mut rng = Rng(7);
+        for trial in 0..12 {
+            let m = 6 + trial * 4;
+            let mut cols = random_basis(&mut rng, m, 3);
+            let mut lu = BasisLu::default();
+            lu.factor(&cols).unwrap();
+            let (m0, c0) = (lu.mark(), cols.clone());
+            for _ in 0..3 {
+                random_update(&mut lu, &mut cols, &mut rng, 3);
+            }
+            let (m3, c3) = (lu.mark(), cols.clone());
+            for _ in 0..4 {
+                random_update(&mut lu, &mut cols, &mut rng, 3);
+            }
+            let m7 = lu.mark();
+            // Back to update 3: the solves are those of the basis at the mark.
+            assert!(lu.truncate(m3));
+            assert_eq!(lu.updates(), 3);
+            check_solves(&mut lu, &c3, &mut rng);
+            // Grown again to 7 updates along another path: the old mark at 7 names
+            // updates this LU no longer holds (restoring it was a real bug).
+            cols = c3.clone();
+            for _ in 0..4 {
+                random_update(&mut lu, &mut cols, &mut rng, 3);
+            }
+            assert_eq!(lu.updates(), 7);
+            assert!(!lu.truncate(m7));
+            check_solves(&mut lu, &cols, &mut rng);
+            // A clone shares the updates made before it, not those made after.
+            let mut twin = lu.clone();
+            let mut twin_cols = cols.clone();
+            random_update(&mut twin, &mut twin_cols, &mut rng, 3);
+            random_update(&mut lu, &mut cols, &mut rng, 3);
+            assert!(!lu.truncate(twin.mark()));
+            assert!(twin.truncate(m3));
+            check_solves(&mut twin, &c3, &mut rng);
+            // Back to the factorisation itself, until the next factorisation.
+            assert!(lu.truncate(m0));
+            assert_eq!(lu.updates(), 0);
+            check_solves(&mut lu, &c0, &mut rng);
+            lu.factor(&c0).unwrap();
+            assert!(!lu.truncate(m0));
+        }
+    }
+
     #[test]
     fn update_sequences_match_the_oracle_and_a_refactorisation() {
         let mut rng = Rng(42);
@@ -1414,25 +1543,8 @@ mod tests {
             let mut cols = random_basis(&mut rng, m, 4);
             let mut lu = BasisLu::default();
             lu.factor(&cols).unwrap();
-            let mut done = 0;
-            while done < 40 {
-                let r = rng.below(m);
-                let k = 1 + rng.below(4);
-                let newcol: Vec<(usize, f64)> = (0..k)
-                    .map(|_| (rng.below(m), 2.0 * rng.unif() - 1.0))
-                    .collect();
-                let mut alpha = vec![0.0; m];
-                for &(i, v) in &newcol {
-                    alpha[i] += v;
-                }
-                lu.ftran(&mut alpha);
-                // The simplex only pivots on entries of a safe size.
-                if alpha[r].abs() < 0.1 {
-                    continue;
-                }
-                lu.update(r, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
-                cols[r] = newcol;
-                done += 1;
+            for done in 1..=40 {
+                random_update(&mut lu, &mut cols, &mut rng, 4);
                 assert_eq!(lu.updates(), done);
                 check_solves(&mut lu, &cols, &mut rng);
             }

@@ -251,8 +251,15 @@ fn random_lp_sequences(sparse: bool, perturb_early: bool) {
         let (mut lo, mut hi) = bounds(&p);
         total += 1;
         solved += agree(&mut s, &p, &lo, &hi, &format!("case {case} cold")) as usize;
-        // A branch-and-bound-like sequence of bound changes, warm from the last basis.
+        // A branch-and-bound-like sequence of bound changes, warm from the last basis
+        // or, as after a backtrack, from an earlier one (the LU then drops the updates
+        // made since, or refactorises when it no longer holds them).
+        let mut saved = vec![s.warm_start()];
         for step in 0..6 {
+            if rng.next_u32().is_multiple_of(2) {
+                let k = (rng.next_u32() as usize) % saved.len();
+                s.restore(&saved[k]);
+            }
             let j = (rng.next_u32() as usize) % p.vars.len();
             let (l, h) = (p.vars[j].lower, p.vars[j].upper);
             if rng.next_u32().is_multiple_of(3) {
@@ -272,6 +279,7 @@ fn random_lp_sequences(sparse: bool, perturb_early: bool) {
             total += 1;
             let tag = format!("case {case} step {step}");
             solved += agree(&mut s, &p, &lo, &hi, &tag) as usize;
+            saved.push(s.warm_start());
         }
         perturbed += usize::from(s.perturbations > 0);
     }
