@@ -285,11 +285,56 @@ pub(super) struct BasisLu {
     urow: Lines,
     /// U by columns: line k = column of step k, entries (pivot row of the earlier step, value).
     ucol: Lines,
+    /// The dense solves' shortcuts (most basis columns of an MPC or planning LP are
+    /// logicals or singletons, whose L and U lines are empty): the steps with a nonempty
+    /// line of `lcol`, `lrow`, `ucol` and `urow`, ascending.
+    steps: SolveSteps,
     etas: Etas,
     work: Vec<f64>,
     active: Active,
     /// Name of the factorisation (see [`Mark`]).
     name: u64,
+}
+
+/// See [`BasisLu::steps`].
+#[derive(Clone, Debug, Default)]
+struct SolveSteps {
+    lcol: Vec<usize>,
+    lrow: Vec<usize>,
+    ucol: Vec<usize>,
+    /// Steps with an empty `urow` line: the transposed solve divides them by their
+    /// pivot in a pass of their own.
+    urow_empty: Vec<usize>,
+    urow: Vec<usize>,
+    /// Per step: the divisor still owed when the value moves to its position after the
+    /// U solve (the pivot for steps with an empty `ucol` line, which that solve skips;
+    /// 1, an exact no-op, for the others).
+    ucol_div: Vec<f64>,
+}
+
+impl SolveSteps {
+    fn build(&mut self, lcol: &Lines, lrow: &Lines, ucol: &Lines, urow: &Lines, diag: &[f64]) {
+        let n = diag.len();
+        let nonempty = |l: &Lines, out: &mut Vec<usize>| {
+            out.clear();
+            out.extend((0..n.min(l.lines())).filter(|&k| l.start[k + 1] > l.start[k]));
+        };
+        nonempty(lcol, &mut self.lcol);
+        nonempty(lrow, &mut self.lrow);
+        nonempty(ucol, &mut self.ucol);
+        nonempty(urow, &mut self.urow);
+        self.urow_empty.clear();
+        self.urow_empty
+            .extend((0..n).filter(|&k| k >= urow.lines() || urow.start[k + 1] == urow.start[k]));
+        self.ucol_div.clear();
+        self.ucol_div.extend((0..n).map(|k| {
+            if k < ucol.lines() && ucol.start[k + 1] > ucol.start[k] {
+                1.0
+            } else {
+                diag[k]
+            }
+        }));
+    }
 }
 
 /// The factorisation found the basis (numerically) singular at these basis positions;
@@ -505,6 +550,8 @@ impl BasisLu {
             .transpose_into(&mut self.lrow, m, &self.step_of_row, &self.prow);
         self.urow
             .transpose_into(&mut self.ucol, m, &self.step_of_row, &self.prow);
+        self.steps
+            .build(&self.lcol, &self.lrow, &self.ucol, &self.urow, &self.diag);
         self.work.clear();
         self.work.resize(m, 0.0);
         Ok(())
@@ -648,11 +695,10 @@ impl BasisLu {
         )
     }
 
-    /// Solve `L U v = b` in place, `b` indexed by rows on entry and on exit (`v_k` at row
-    /// `prow[k]`).
-    fn solve_lu(&self, b: &mut [f64]) {
-        let n = self.prow.len();
-        for k in 0..n {
+    /// Solve `L U v = b` in place, `b` indexed by rows, except that a step with an empty
+    /// `ucol` line is left undivided by its pivot ([`SolveSteps::ucol_div`] is owed).
+    fn solve_lu_owing(&self, b: &mut [f64]) {
+        for &k in &self.steps.lcol {
             let x = b[self.prow[k]];
             if x != 0.0 {
                 let (idx, val) = self.lcol.line(k);
@@ -661,7 +707,7 @@ impl BasisLu {
                 }
             }
         }
-        for k in (0..n).rev() {
+        for &k in self.steps.ucol.iter().rev() {
             let r = self.prow[k];
             let x = b[r];
             if x != 0.0 {
@@ -677,8 +723,7 @@ impl BasisLu {
 
     /// Solve `(L U)ᵀ y = g` in place, `g` indexed by rows (`g_k` at row `prow[k]`).
     fn solve_lu_t(&self, w: &mut [f64]) {
-        let n = self.prow.len();
-        for k in 0..n {
+        for &k in &self.steps.urow {
             let r = self.prow[k];
             let x = w[r];
             if x != 0.0 {
@@ -690,7 +735,13 @@ impl BasisLu {
                 }
             }
         }
-        for k in (0..n).rev() {
+        // Steps whose U row is empty pass nothing on: their division can wait until
+        // the steps before them are done.
+        for &k in &self.steps.urow_empty {
+            let r = self.prow[k];
+            w[r] /= self.diag[k];
+        }
+        for &k in self.steps.lrow.iter().rev() {
             let y = w[self.prow[k]];
             if y != 0.0 {
                 let (idx, val) = self.lrow.line(k);
@@ -703,14 +754,18 @@ impl BasisLu {
 
     /// Solve `B z = b` in place (`b` indexed by rows on entry, by basis positions on exit).
     pub(super) fn ftran(&mut self, b: &mut [f64]) {
-        self.solve_lu(b);
+        self.solve_lu_owing(b);
         let mut w = std::mem::take(&mut self.work);
         w.resize(self.m, 0.0);
+        // Every position is written when every step has its pivot (always, outside a
+        // failed factorisation).
+        if self.prow.len() < self.m {
+            w.iter_mut().for_each(|x| *x = 0.0);
+        }
         for (k, &r) in self.prow.iter().enumerate() {
-            w[self.pcol[k]] = b[r];
+            w[self.pcol[k]] = b[r] / self.steps.ucol_div[k];
         }
         b.copy_from_slice(&w[..b.len()]);
-        w.iter_mut().for_each(|x| *x = 0.0);
         self.work = w;
         for (e, &r) in self.etas.pos.iter().enumerate() {
             let zr = b[r] / self.etas.piv[e];
@@ -737,12 +792,14 @@ impl BasisLu {
         }
         let mut w = std::mem::take(&mut self.work);
         w.resize(self.m, 0.0);
+        if self.prow.len() < self.m {
+            w.iter_mut().for_each(|x| *x = 0.0);
+        }
         for (k, &r) in self.prow.iter().enumerate() {
             w[r] = c[self.pcol[k]];
         }
         self.solve_lu_t(&mut w);
         c.copy_from_slice(&w[..c.len()]);
-        w.iter_mut().for_each(|x| *x = 0.0);
         self.work = w;
     }
 
