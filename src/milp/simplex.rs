@@ -193,6 +193,8 @@ pub struct DualSimplex {
     n_artificial: usize,
     lu: BasisLu,
     factored: bool,
+    /// The dual loop's work vectors, kept between runs.
+    scratch: dual::Scratch,
     settings: SimplexSettings,
     deadline: Option<Deadline>,
     artificial_bound: f64,
@@ -276,6 +278,7 @@ impl DualSimplex {
             n_artificial: 0,
             lu: BasisLu::default(),
             factored: false,
+            scratch: dual::Scratch::default(),
             settings,
             deadline: None,
             artificial_bound: ARTIFICIAL,

@@ -437,13 +437,17 @@ impl DualSimplex {
     /// The dual simplex loop from the current basis. Every way out restores the real
     /// costs (a dual ray does not depend on them; the other ends report no point).
     pub(super) fn run(&mut self, cutoff: f64) -> RunEnd {
-        let end = self.run_loop(cutoff);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.fit(self.n, self.m);
+        let end = self.run_loop(cutoff, &mut scratch);
+        scratch.reset();
+        self.scratch = scratch;
         self.unperturb();
         end
     }
 
     /// [`run`](Self::run) without the final restore of the costs.
-    fn run_loop(&mut self, cutoff: f64) -> RunEnd {
+    fn run_loop(&mut self, cutoff: f64, scratch: &mut Scratch) -> RunEnd {
         if !self.factored && !self.refactor() {
             return RunEnd::Failed;
         }
@@ -451,27 +455,25 @@ impl DualSimplex {
         self.place_nonbasic(true);
         self.compute_primal();
         let (n, m) = (self.n, self.m);
-        // Hypersparse work vectors (each lists its possible nonzeros, so clearing and the
-        // updates below cost the nonzeros, not `m`): ρ, the entering column, τ, flips.
-        let mut rho = SparseWork::new(m);
-        let mut alpha = vec![0.0; n + m];
-        let mut col = SparseWork::new(m);
-        let mut tau = SparseWork::new(m);
-        let mut flip_work = SparseWork::new(m);
-        let mut flips = Vec::new();
-        // The primal-infeasible rows, kept up to date from the positions each pivot
-        // changes, so pricing costs the infeasible rows instead of `m`.
-        let mut infeasible = InfeasibleRows::default();
-        self.track_all(&mut infeasible);
-        let mut nz = Vec::new();
-        let mut mark = vec![false; n + m];
+        let Scratch {
+            rho,
+            alpha,
+            col,
+            tau,
+            flip_work,
+            flips,
+            infeasible,
+            nz,
+            mark,
+        } = scratch;
+        self.track_all(infeasible);
         // Consecutive pivots with a zero dual step, and whether this run may still
         // perturb the costs (once: after the clean-up it runs to the end unperturbed).
         let mut degenerate = 0usize;
         let mut may_perturb = true;
         let mut perturbed_costs = false;
         loop {
-            let Some((r, low)) = self.price(&infeasible) else {
+            let Some((r, low)) = self.price(infeasible) else {
                 if self.unperturb() {
                     // Optimal for the perturbed costs: the true reduced costs, then the
                     // few pivots that clean up what the perturbation hid.
@@ -479,7 +481,7 @@ impl DualSimplex {
                     self.compute_duals();
                     self.place_nonbasic(false);
                     self.compute_primal();
-                    self.track_all(&mut infeasible);
+                    self.track_all(infeasible);
                     continue;
                 }
                 // Optimal for the artificially bounded problem; optimal for the real one
@@ -505,20 +507,20 @@ impl DualSimplex {
             rho.clear();
             rho.add(r, 1.0);
             rho.btran(&mut self.lu);
-            self.pivot_row((&rho.v, &rho.nz), &mut alpha, &mut nz, &mut mark);
+            self.pivot_row((&rho.v, &rho.nz), alpha, nz, mark);
             let infeas = if low {
                 self.lo[p] - self.x[p]
             } else {
                 self.x[p] - self.hi[p]
             };
-            let res = self.long_step_ratio_test((&alpha, &nz), s, infeas, &mut flips);
+            let res = self.long_step_ratio_test((alpha, nz), s, infeas, flips);
             let Some((q, t)) = res else {
                 // Confirm a dual ray on a fresh factorisation before trusting it.
                 if self.lu.updates() > 0 {
                     if !self.reinvert(may_perturb) {
                         return RunEnd::Failed;
                     }
-                    self.track_all(&mut infeasible);
+                    self.track_all(infeasible);
                     continue;
                 }
                 if self.n_artificial > 0 {
@@ -541,14 +543,14 @@ impl DualSimplex {
                 if self.lu.updates() == 0 || !self.reinvert(may_perturb) {
                     return RunEnd::Failed;
                 }
-                self.track_all(&mut infeasible);
+                self.track_all(infeasible);
                 continue;
             }
-            self.apply_flips(&flips, &mut flip_work);
-            self.track(&mut infeasible, &flip_work.nz);
+            self.apply_flips(flips, flip_work);
+            self.track(infeasible, &flip_work.nz);
             // Dual update.
             let theta = s * t;
-            for &j in &nz {
+            for &j in nz.iter() {
                 if self.pos[j] == NONE && alpha[j] != 0.0 {
                     self.d[j] += theta * alpha[j];
                 }
@@ -600,12 +602,12 @@ impl DualSimplex {
             }
             self.lu.update(r, &col.v, &col.nz);
             // Position `r` (now `q`) is among them: `col[r] = ac ≠ 0`.
-            self.track(&mut infeasible, &col.nz);
+            self.track(infeasible, &col.nz);
             if self.lu.updates() >= REFACTOR {
                 if !self.reinvert(may_perturb) {
                     return RunEnd::Failed;
                 }
-                self.track_all(&mut infeasible);
+                self.track_all(infeasible);
             }
             degenerate = if t > DEGENERATE_STEP {
                 0
@@ -666,6 +668,7 @@ impl DualSimplex {
 
 /// A work vector over the `m` basis positions or rows that lists the entries that may
 /// be nonzero (`nz`, each once), for the LU's hypersparse solves.
+#[derive(Clone, Debug, Default)]
 struct SparseWork {
     v: Vec<f64>,
     nz: Vec<usize>,
@@ -719,8 +722,68 @@ impl SparseWork {
     }
 }
 
+/// The work vectors of the dual loop, kept between runs so a short run (a node's few
+/// pivots) does not allocate and zero `O(n + m)` memory. Hypersparse (each lists its
+/// possible nonzeros, so clearing and the updates cost the nonzeros, not `m`): ρ, the
+/// entering column, τ, the bound flips; the pivot row `alpha` with its list `nz` and
+/// marks. Between runs every vector is zero and every mark false.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Scratch {
+    rho: SparseWork,
+    alpha: Vec<f64>,
+    col: SparseWork,
+    tau: SparseWork,
+    flip_work: SparseWork,
+    flips: Vec<usize>,
+    /// The primal-infeasible rows, kept up to date from the positions each pivot
+    /// changes, so pricing costs the infeasible rows instead of `m`.
+    infeasible: InfeasibleRows,
+    nz: Vec<usize>,
+    mark: Vec<bool>,
+}
+
+impl Scratch {
+    /// Size the vectors for `n` columns and `m` rows (a no-op after the first run).
+    fn fit(&mut self, n: usize, m: usize) {
+        for w in [
+            &mut self.rho,
+            &mut self.col,
+            &mut self.tau,
+            &mut self.flip_work,
+        ] {
+            if w.v.len() != m {
+                *w = SparseWork::new(m);
+            }
+        }
+        if self.alpha.len() != n + m {
+            self.alpha = vec![0.0; n + m];
+            self.mark = vec![false; n + m];
+            self.nz.clear();
+        }
+    }
+
+    /// Back to all zero and unmarked, at the cost of the listed entries.
+    fn reset(&mut self) {
+        for w in [
+            &mut self.rho,
+            &mut self.col,
+            &mut self.tau,
+            &mut self.flip_work,
+        ] {
+            w.seal();
+            w.clear();
+        }
+        for &j in &self.nz {
+            self.alpha[j] = 0.0;
+            self.mark[j] = false;
+        }
+        self.nz.clear();
+        self.flips.clear();
+    }
+}
+
 /// A set of row positions (the primal-infeasible ones) with O(1) insert and remove.
-#[derive(Default)]
+#[derive(Clone, Debug, Default)]
 struct InfeasibleRows {
     list: Vec<usize>,
     /// Index of each position in `list` (`NONE`: absent).
