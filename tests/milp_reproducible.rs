@@ -56,7 +56,7 @@ fn paper_step_solves_are_pinned() {
     // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10), the
     // encoder's FEAS_TOL big-M room (issue 11), which change the step problems, and the
     // root feasibility pump and propagation rounding (issue 10), which change the search,
-    // and the warm starts that drop eta updates instead of refactorising (issue 10),
-    // which change the pivots.
-    assert_eq!(h, 4562415115285232643);
+    // and the warm starts that drop, replay or add eta updates instead of
+    // refactorising (issue 10), which change the pivots.
+    assert_eq!(h, 831127048942725870);
 }

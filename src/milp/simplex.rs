@@ -58,6 +58,12 @@ use lu::BasisLu;
 
 /// Pivots between two factorisations.
 pub const REFACTOR: usize = 64;
+/// A warm start whose basis differs from the current one in at most this many columns
+/// is reached by eta updates instead of a factorisation (see
+/// [`DualSimplex::restore`]).
+const PIVOT_INTO_MAX: usize = 12;
+/// The smallest pivot of such an update, relative to the largest entry of its column.
+const PIVOT_INTO_TOL: f64 = 0.01;
 /// Magnitude of an artificial bound at the first try.
 pub const ARTIFICIAL: f64 = 1e7;
 /// Larger artificial bounds tried, in order, when the problem is feasible and bounded
@@ -97,6 +103,9 @@ pub struct WarmStart {
     /// updates): restoring it while that factorisation is current drops the later
     /// updates instead of factorising again.
     lu_mark: Option<lu::Mark>,
+    /// The updates from an earlier snapshot's mark to `lu_mark`
+    /// ([`warm_start_since`](DualSimplex::warm_start_since)).
+    suffix: Option<lu::EtaSuffix>,
 }
 
 /// Tolerances and limits of a dual simplex solve.
@@ -207,6 +216,9 @@ pub struct DualSimplex {
     pub iterations: usize,
     /// Cost perturbations over this solver's life (a statistic).
     pub perturbations: usize,
+    /// Warm starts reached by eta updates instead of a factorisation
+    /// ([`restore`](Self::restore); a statistic).
+    pub restores_by_updates: usize,
 }
 
 /// "Not in the basis" marker of `pos`.
@@ -286,6 +298,7 @@ impl DualSimplex {
             perturb_after: dual::PERTURB_AFTER,
             iterations: 0,
             perturbations: 0,
+            restores_by_updates: 0,
         };
         s.set_basis(&s.slack_basis());
         Some(s)
@@ -331,7 +344,20 @@ impl DualSimplex {
             basis: self.basis(),
             weights: self.weights.clone(),
             lu_mark: self.factored.then(|| self.lu.mark()),
+            suffix: None,
         }
+    }
+
+    /// [`warm_start`](Self::warm_start) that also keeps the eta updates made since
+    /// `base` was taken (a few pivots: a strong-branching child from its parent), so
+    /// that restoring it costs no factorisation even after other pivots from `base`
+    /// replaced those updates.
+    pub fn warm_start_since(&self, base: &WarmStart) -> WarmStart {
+        let mut w = self.warm_start();
+        if let (Some(b), Some(_)) = (base.lu_mark, w.lu_mark) {
+            w.suffix = self.lu.updates_since(b);
+        }
+        w
     }
 
     /// Start the next solve from `w` (no-op when it is the current basis). When the
@@ -346,7 +372,9 @@ impl DualSimplex {
         let keep = self.factored
             && w.weights.len() == self.m
             && w.basis.status.len() == self.n + self.m
-            && (w.basis.head == self.head || w.lu_mark.is_some_and(|k| self.lu.truncate(k)));
+            && (w.basis.head == self.head
+                || w.lu_mark.is_some_and(|k| self.lu.truncate(k))
+                || w.suffix.as_ref().is_some_and(|s| self.lu.replay(s)));
         if keep {
             for &j in &self.head {
                 self.pos[j] = NONE;
@@ -359,10 +387,86 @@ impl DualSimplex {
             self.weights.copy_from_slice(&w.weights);
             return;
         }
+        if self.factored
+            && w.weights.len() == self.m
+            && w.basis.status.len() == self.n + self.m
+            && self.pivot_into(w)
+        {
+            self.restores_by_updates += 1;
+            return;
+        }
         self.set_basis(&w.basis);
         if !self.factored && w.weights.len() == self.m {
             self.weights.copy_from_slice(&w.weights);
         }
+    }
+
+    /// Reach the basis of `w` from the current one by eta updates, one per column that
+    /// is basic in `w` only, when there are at most [`PIVOT_INTO_MAX`] of them (a node
+    /// of the same tree usually differs in a few): each replaces, among the positions
+    /// whose column is not basic in `w`, the one with the largest entry of its FTRAN.
+    /// `false` when the bases differ more, the eta file would pass [`REFACTOR`], or a
+    /// pivot is below [`PIVOT_INTO_TOL`] of its column or 1e-9 (the head is then partly
+    /// moved, and [`set_basis`](Self::set_basis) factorises afresh).
+    fn pivot_into(&mut self, w: &WarmStart) -> bool {
+        let entering: Vec<usize> = w
+            .basis
+            .head
+            .iter()
+            .copied()
+            .filter(|&j| j < self.n + self.m && self.pos[j] == NONE)
+            .collect();
+        let mut leaving: Vec<usize> = (0..self.m)
+            .filter(|&i| w.basis.status[self.head[i]] != ColStatus::Basic)
+            .collect();
+        if entering.is_empty()
+            || entering.len() != leaving.len()
+            || entering.len() > PIVOT_INTO_MAX
+            || self.lu.updates() + entering.len() >= REFACTOR
+        {
+            return false;
+        }
+        let mut alpha = vec![0.0; self.m];
+        let mut nz = Vec::new();
+        for &q in &entering {
+            alpha.iter_mut().for_each(|a| *a = 0.0);
+            if q < self.n {
+                for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
+                    alpha[i] += a;
+                }
+            } else {
+                alpha[q - self.n] = -1.0;
+            }
+            self.lu.ftran(&mut alpha);
+            let big = alpha.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let Some((k, r)) = leaving
+                .iter()
+                .copied()
+                .enumerate()
+                .max_by(|a, b| crate::milp::cmp_f64(alpha[a.1].abs(), alpha[b.1].abs()))
+            else {
+                return false;
+            };
+            // NaN fails both tests; a zero column (singular target) fails the first.
+            let piv = alpha[r].abs();
+            let stable = piv > 1e-9 && piv >= PIVOT_INTO_TOL * big;
+            if !stable {
+                return false;
+            }
+            nz.clear();
+            nz.extend((0..self.m).filter(|&i| alpha[i] != 0.0));
+            self.lu.update(r, &alpha, &nz);
+            leaving.swap_remove(k);
+            let out = self.head[r];
+            self.pos[out] = NONE;
+            self.head[r] = q;
+            self.pos[q] = r;
+        }
+        self.status.clone_from(&w.basis.status);
+        for (i, &j) in w.basis.head.iter().enumerate() {
+            self.weights[self.pos[j]] = w.weights[i];
+        }
+        true
     }
 
     /// Start the next solve from `b`. Dual steepest-edge weights are reset unless `b` is

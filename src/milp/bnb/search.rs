@@ -356,6 +356,16 @@ impl<'a> Search<'a> {
         self.simplex.as_ref().map(|sx| Arc::new(sx.warm_start()))
     }
 
+    /// The simplex's current basis with the eta updates made since `base` (see
+    /// [`WarmStart`]), shared.
+    pub(super) fn snapshot_since(&self, base: &Option<Arc<WarmStart>>) -> Option<Arc<WarmStart>> {
+        let sx = self.simplex.as_ref()?;
+        Some(Arc::new(match base {
+            Some(b) => sx.warm_start_since(b),
+            None => sx.warm_start(),
+        }))
+    }
+
     /// Restart the simplex from `w` (if any).
     pub(super) fn restore(&mut self, w: &Option<Arc<WarmStart>>) {
         if let (Some(sx), Some(w)) = (self.simplex.as_mut(), w) {

@@ -130,7 +130,7 @@ impl Search<'_> {
         let parent = self.current_warm.clone();
         self.restore(&parent);
         let out = self.lp(&lo, &hi);
-        let warm = self.snapshot();
+        let warm = self.snapshot_since(&parent);
         match out {
             LpOutcome::Infeasible => ChildEval::Pruned,
             LpOutcome::Optimal { x, bound, .. } => {

@@ -337,6 +337,21 @@ impl SolveSteps {
     }
 }
 
+/// Eta updates on top of a [`Mark`] (see [`BasisLu::updates_since`]): what turns the
+/// LU at `base` into a later one, kept so that a strong-branching child's basis can be
+/// recovered after its sibling's pivots replaced those updates.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct EtaSuffix {
+    base: Mark,
+    pos: Vec<usize>,
+    piv: Vec<f64>,
+    name: Vec<u64>,
+    /// End of each update's entries, relative to the first update's start.
+    len: Vec<usize>,
+    idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
 /// The factorisation found the basis (numerically) singular at these basis positions;
 /// the rows listed were left without a pivot.
 #[derive(Clone, Debug)]
@@ -667,11 +682,7 @@ impl BasisLu {
     /// nothing changed) when this LU no longer holds the updates up to `mark`.
     pub(super) fn truncate(&mut self, mark: Mark) -> bool {
         let k = mark.count;
-        let held = match k.checked_sub(1) {
-            None => self.name == mark.name,
-            Some(i) => self.etas.name.get(i) == Some(&mark.name),
-        };
-        if !held {
+        if !self.holds(mark) {
             return false;
         }
         let e = &mut self.etas;
@@ -683,6 +694,52 @@ impl BasisLu {
         e.lines.idx.truncate(end);
         e.lines.val.truncate(end);
         true
+    }
+
+    /// The updates made since `base` (held by this LU), to be replayed with
+    /// [`replay`](Self::replay) after the LU has been cut back to `base`; `None` when
+    /// `base` is not held.
+    pub(super) fn updates_since(&self, base: Mark) -> Option<EtaSuffix> {
+        if !self.holds(base) {
+            return None;
+        }
+        let (k, e) = (base.count, &self.etas);
+        let (a, b) = (e.lines.start[k], e.lines.idx.len());
+        Some(EtaSuffix {
+            base,
+            pos: e.pos[k..].to_vec(),
+            piv: e.piv[k..].to_vec(),
+            name: e.name[k..].to_vec(),
+            len: e.lines.start[k + 1..].iter().map(|&s| s - a).collect(),
+            idx: e.lines.idx[a..b].to_vec(),
+            val: e.lines.val[a..b].to_vec(),
+        })
+    }
+
+    /// Cut back to `suffix.base` and append its updates, names included, so that the
+    /// LU is again the one [`updates_since`](Self::updates_since) saw; `false` (and
+    /// nothing changed) when `suffix.base` is no longer held.
+    pub(super) fn replay(&mut self, suffix: &EtaSuffix) -> bool {
+        if !self.truncate(suffix.base) {
+            return false;
+        }
+        let e = &mut self.etas;
+        let a = e.lines.idx.len();
+        e.pos.extend_from_slice(&suffix.pos);
+        e.piv.extend_from_slice(&suffix.piv);
+        e.name.extend_from_slice(&suffix.name);
+        e.lines.idx.extend_from_slice(&suffix.idx);
+        e.lines.val.extend_from_slice(&suffix.val);
+        e.lines.start.extend(suffix.len.iter().map(|&l| a + l));
+        true
+    }
+
+    /// Whether this LU holds the updates up to `mark`.
+    fn holds(&self, mark: Mark) -> bool {
+        match mark.count.checked_sub(1) {
+            None => self.name == mark.name,
+            Some(i) => self.etas.name.get(i) == Some(&mark.name),
+        }
     }
 
     /// Nonzeros of `L`, `U` (diagonal included) and the eta file.
@@ -1589,6 +1646,42 @@ mod tests {
             check_solves(&mut lu, &c0, &mut rng);
             lu.factor(&c0).unwrap();
             assert!(!lu.truncate(m0));
+        }
+    }
+
+    #[test]
+    fn replayed_updates_return_to_their_basis() {
+        let mut rng = Rng(9);
+        for trial in 0..10 {
+            let m = 8 + trial * 5;
+            let c0 = random_basis(&mut rng, m, 3);
+            let mut cols = c0.clone();
+            let mut lu = BasisLu::default();
+            lu.factor(&cols).unwrap();
+            random_update(&mut lu, &mut cols, &mut rng, 3);
+            let (base, cb) = (lu.mark(), cols.clone());
+            for _ in 0..1 + trial % 4 {
+                random_update(&mut lu, &mut cols, &mut rng, 3);
+            }
+            let (child, cc) = (lu.mark(), cols.clone());
+            let suffix = lu.updates_since(base).unwrap();
+            // The sibling: back to the base, other pivots.
+            assert!(lu.truncate(base));
+            cols = cb.clone();
+            for _ in 0..3 {
+                random_update(&mut lu, &mut cols, &mut rng, 3);
+            }
+            assert!(!lu.truncate(child));
+            assert!(lu.replay(&suffix));
+            assert_eq!(lu.mark(), child);
+            check_solves(&mut lu, &cc, &mut rng);
+            // The child's mark is held again, and so is the base.
+            assert!(lu.truncate(base));
+            check_solves(&mut lu, &cb, &mut rng);
+            // A new factorisation holds neither.
+            lu.factor(&c0).unwrap();
+            assert!(!lu.replay(&suffix));
+            assert!(lu.updates_since(base).is_none());
         }
     }
 

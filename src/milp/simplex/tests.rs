@@ -238,7 +238,7 @@ fn long_horizon_lp_agrees_with_clarabel() {
 
 fn random_lp_sequences(sparse: bool, perturb_early: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let (mut solved, mut total, mut perturbed) = (0, 0, 0);
+    let (mut solved, mut total, mut perturbed, mut by_updates) = (0, 0, 0, 0);
     for case in 0..300 {
         let p = random_lp(&mut rng);
         let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
@@ -255,7 +255,7 @@ fn random_lp_sequences(sparse: bool, perturb_early: bool) {
         // or, as after a backtrack, from an earlier one (the LU then drops the updates
         // made since, or refactorises when it no longer holds them).
         let mut saved = vec![s.warm_start()];
-        for step in 0..6 {
+        for step in 0..12 {
             if rng.next_u32().is_multiple_of(2) {
                 let k = (rng.next_u32() as usize) % saved.len();
                 s.restore(&saved[k]);
@@ -282,7 +282,15 @@ fn random_lp_sequences(sparse: bool, perturb_early: bool) {
             saved.push(s.warm_start());
         }
         perturbed += usize::from(s.perturbations > 0);
+        by_updates += s.restores_by_updates;
     }
+    // Restores of a snapshot whose updates the LU no longer holds reach its basis by
+    // eta updates; the oracle above checked every solve after them.
+    eprintln!("{by_updates} restores by eta updates");
+    assert!(
+        by_updates >= 50,
+        "only {by_updates} restores by eta updates"
+    );
     if perturb_early {
         eprintln!("{perturbed} of 300 LPs perturbed");
         assert!(
