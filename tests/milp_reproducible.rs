@@ -57,6 +57,7 @@ fn paper_step_solves_are_pinned() {
     // encoder's FEAS_TOL big-M room (issue 11), which change the step problems, and the
     // root feasibility pump and propagation rounding (issue 10), which change the search,
     // and the warm starts that drop, replay or add eta updates instead of
-    // refactorising (issue 10), which change the pivots.
-    assert_eq!(h, 831127048942725870);
+    // refactorising and the back-off of node roundings (issue 10), which change the
+    // pivots and the search.
+    assert_eq!(h, 16083709747525653089);
 }
