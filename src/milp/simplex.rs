@@ -369,9 +369,9 @@ impl DualSimplex {
         if w.basis.head == self.head && w.basis.status == self.status {
             return;
         }
-        let keep = self.factored
-            && w.weights.len() == self.m
-            && w.basis.status.len() == self.n + self.m
+        let updatable =
+            self.factored && w.weights.len() == self.m && w.basis.status.len() == self.n + self.m;
+        let keep = updatable
             && (w.basis.head == self.head
                 || w.lu_mark.is_some_and(|k| self.lu.truncate(k))
                 || w.suffix.as_ref().is_some_and(|s| self.lu.replay(s)));
@@ -387,17 +387,22 @@ impl DualSimplex {
             self.weights.copy_from_slice(&w.weights);
             return;
         }
-        if self.factored
-            && w.weights.len() == self.m
-            && w.basis.status.len() == self.n + self.m
-            && self.pivot_into(w)
-        {
+        if updatable && self.pivot_into(w) {
             self.restores_by_updates += 1;
             return;
         }
         self.set_basis(&w.basis);
         if !self.factored && w.weights.len() == self.m {
             self.weights.copy_from_slice(&w.weights);
+        }
+    }
+
+    /// Column `j` of `[A  −I]`: structural from the CSC arrays, logical from `logical`.
+    fn column(&self, j: usize) -> &[(usize, f64)] {
+        if j < self.n {
+            &self.col_idx[self.col_start[j]..self.col_start[j + 1]]
+        } else {
+            &self.logical[j - self.n..=j - self.n]
         }
     }
 
@@ -430,12 +435,8 @@ impl DualSimplex {
         let mut nz = Vec::new();
         for &q in &entering {
             alpha.iter_mut().for_each(|a| *a = 0.0);
-            if q < self.n {
-                for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
-                    alpha[i] += a;
-                }
-            } else {
-                alpha[q - self.n] = -1.0;
+            for &(i, a) in self.column(q) {
+                alpha[i] += a;
             }
             self.lu.ftran(&mut alpha);
             let big = alpha.iter().fold(0.0f64, |a, v| a.max(v.abs()));

@@ -530,12 +530,8 @@ impl DualSimplex {
                 return RunEnd::Infeasible;
             };
             col.clear();
-            if q < n {
-                for &(i, a) in &self.col_idx[self.col_start[q]..self.col_start[q + 1]] {
-                    col.add(i, a);
-                }
-            } else {
-                col.add(q - n, -1.0);
+            for &(i, a) in self.column(q) {
+                col.add(i, a);
             }
             col.ftran(&mut self.lu);
             let (ac, ar) = (col.v[r], alpha[q]);

@@ -63,7 +63,7 @@ const NONE: usize = usize::MAX;
 
 /// A sparse matrix stored by lines (columns or rows): line `k` is
 /// `idx[start[k]..start[k + 1]]` with values `val[...]`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 struct Lines {
     start: Vec<usize>,
     idx: Vec<usize>,
@@ -221,7 +221,7 @@ impl Active {
 }
 
 /// One eta matrix of the product form: position, pivot, other entries.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 struct Etas {
     pos: Vec<usize>,
     piv: Vec<f64>,
@@ -343,13 +343,8 @@ impl SolveSteps {
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct EtaSuffix {
     base: Mark,
-    pos: Vec<usize>,
-    piv: Vec<f64>,
-    name: Vec<u64>,
-    /// End of each update's entries, relative to the first update's start.
-    len: Vec<usize>,
-    idx: Vec<usize>,
-    val: Vec<f64>,
+    /// The updates after `base`, their lines starting at 0.
+    etas: Etas,
 }
 
 /// The factorisation found the basis (numerically) singular at these basis positions;
@@ -704,15 +699,19 @@ impl BasisLu {
             return None;
         }
         let (k, e) = (base.count, &self.etas);
-        let (a, b) = (e.lines.start[k], e.lines.idx.len());
+        let a = e.lines.start[k];
         Some(EtaSuffix {
             base,
-            pos: e.pos[k..].to_vec(),
-            piv: e.piv[k..].to_vec(),
-            name: e.name[k..].to_vec(),
-            len: e.lines.start[k + 1..].iter().map(|&s| s - a).collect(),
-            idx: e.lines.idx[a..b].to_vec(),
-            val: e.lines.val[a..b].to_vec(),
+            etas: Etas {
+                pos: e.pos[k..].to_vec(),
+                piv: e.piv[k..].to_vec(),
+                name: e.name[k..].to_vec(),
+                lines: Lines {
+                    start: e.lines.start[k..].iter().map(|&s| s - a).collect(),
+                    idx: e.lines.idx[a..].to_vec(),
+                    val: e.lines.val[a..].to_vec(),
+                },
+            },
         })
     }
 
@@ -723,14 +722,16 @@ impl BasisLu {
         if !self.truncate(suffix.base) {
             return false;
         }
-        let e = &mut self.etas;
+        let (e, add) = (&mut self.etas, &suffix.etas);
         let a = e.lines.idx.len();
-        e.pos.extend_from_slice(&suffix.pos);
-        e.piv.extend_from_slice(&suffix.piv);
-        e.name.extend_from_slice(&suffix.name);
-        e.lines.idx.extend_from_slice(&suffix.idx);
-        e.lines.val.extend_from_slice(&suffix.val);
-        e.lines.start.extend(suffix.len.iter().map(|&l| a + l));
+        e.pos.extend_from_slice(&add.pos);
+        e.piv.extend_from_slice(&add.piv);
+        e.name.extend_from_slice(&add.name);
+        e.lines.idx.extend_from_slice(&add.lines.idx);
+        e.lines.val.extend_from_slice(&add.lines.val);
+        e.lines
+            .start
+            .extend(add.lines.start[1..].iter().map(|&l| a + l));
         true
     }
 
