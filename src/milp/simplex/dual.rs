@@ -302,12 +302,11 @@ impl DualSimplex {
         (alpha, nz): (&[f64], &[usize]),
         s: f64,
         mut slope: f64,
-        flips: &mut Vec<usize>,
+        (cand, flips): (&mut Vec<Breakpoint>, &mut Vec<usize>),
     ) -> Option<(usize, f64)> {
         let (tol_d, tol_p) = (self.settings.dual_tol, self.settings.pivot_tol);
         flips.clear();
-        // (ratio, relaxed ratio, column)
-        let mut cand: Vec<(f64, f64, usize)> = Vec::new();
+        cand.clear();
         for &j in nz {
             if self.status[j] == ColStatus::Basic || self.lo[j] == self.hi[j] || alpha[j] == 0.0 {
                 continue;
@@ -325,9 +324,29 @@ impl DualSimplex {
         if cand.is_empty() {
             return None;
         }
-        cand.sort_by(|x, y| cmp_f64(x.0, y.0).then(x.2.cmp(&y.2)));
+        // Breakpoints are passed in increasing (ratio, column) order, a strict total
+        // order. A pass usually ends after a few of them, so they are drawn one at a
+        // time (the least of the rest moved to position k) and only a long pass sorts
+        // the rest: the same sequence as a full sort, without its O(K log K) per pivot.
+        let before = |x: &Breakpoint, y: &Breakpoint| {
+            cmp_f64(x.0, y.0).then(x.2.cmp(&y.2)) == std::cmp::Ordering::Less
+        };
+        let mut sorted = false;
         let mut k = 0;
         while k < cand.len() {
+            if !sorted && k == SELECT_BREAKPOINTS {
+                cand[k..].sort_unstable_by(|x, y| cmp_f64(x.0, y.0).then(x.2.cmp(&y.2)));
+                sorted = true;
+            }
+            if !sorted {
+                let mut least = k;
+                for i in k + 1..cand.len() {
+                    if before(&cand[i], &cand[least]) {
+                        least = i;
+                    }
+                }
+                cand.swap(k, least);
+            }
             let j = cand[k].2;
             let range = self.hi[j] - self.lo[j];
             let boxed =
@@ -345,19 +364,22 @@ impl DualSimplex {
             // Every breakpoint can be passed: the dual is unbounded along this ray.
             return None;
         }
+        // Harris: among the breakpoints left whose ratio is within the smallest relaxed
+        // ratio, the largest |α_j|, the first in (ratio, column) order on a tie (the rest
+        // is not in order, so the tie is broken explicitly).
         let rest = &cand[k..];
         let tmax = rest.iter().fold(f64::INFINITY, |a, c| a.min(c.1));
-        let mut best: Option<(usize, f64, f64)> = None;
-        for &(t, _, j) in rest {
-            if t > tmax {
-                break;
+        let mut best: Option<(&Breakpoint, f64)> = None;
+        for c in rest {
+            if c.0 > tmax {
+                continue;
             }
-            let a = alpha[j].abs();
-            if best.is_none_or(|b| a > b.2) {
-                best = Some((j, t, a));
+            let a = alpha[c.2].abs();
+            if best.is_none_or(|(b, ab)| a > ab || (a == ab && before(c, b))) {
+                best = Some((c, a));
             }
         }
-        let (q, t, _) = best?;
+        let (&(t, _, q), _) = best?;
         flips.extend(cand[..k].iter().map(|c| c.2));
         Some((q, t))
     }
@@ -462,6 +484,7 @@ impl DualSimplex {
             tau,
             flip_work,
             flips,
+            cand,
             infeasible,
             nz,
             mark,
@@ -513,7 +536,7 @@ impl DualSimplex {
             } else {
                 self.x[p] - self.hi[p]
             };
-            let res = self.long_step_ratio_test((alpha, nz), s, infeas, flips);
+            let res = self.long_step_ratio_test((alpha, nz), s, infeas, (cand, flips));
             let Some((q, t)) = res else {
                 // Confirm a dual ray on a fresh factorisation before trusting it.
                 if self.lu.updates() > 0 {
@@ -731,6 +754,8 @@ pub(super) struct Scratch {
     tau: SparseWork,
     flip_work: SparseWork,
     flips: Vec<usize>,
+    /// The ratio test's breakpoints.
+    cand: Vec<Breakpoint>,
     /// The primal-infeasible rows, kept up to date from the positions each pivot
     /// changes, so pricing costs the infeasible rows instead of `m`.
     infeasible: InfeasibleRows,
@@ -775,6 +800,7 @@ impl Scratch {
         }
         self.nz.clear();
         self.flips.clear();
+        self.cand.clear();
     }
 }
 
@@ -812,6 +838,10 @@ impl InfeasibleRows {
 
 /// A dual step at most this long counts as degenerate.
 const DEGENERATE_STEP: f64 = 1e-12;
+/// A breakpoint of the ratio test: (ratio, Harris-relaxed ratio, column).
+type Breakpoint = (f64, f64, usize);
+/// Breakpoints the ratio test draws one at a time before it sorts the rest.
+const SELECT_BREAKPOINTS: usize = 8;
 /// Consecutive degenerate pivots after which the costs are perturbed. Long runs of zero
 /// dual steps are what stalled the LPs of the larger STL planning problems (Σ‖u‖₁ with
 /// T ≥ 20: 20,000 pivots, then Clarabel); shorter ones are ordinary, and perturbing

@@ -302,14 +302,50 @@ struct SolveSteps {
     lcol: Vec<usize>,
     lrow: Vec<usize>,
     ucol: Vec<usize>,
+    urow: Vec<usize>,
     /// Steps with an empty `urow` line: the transposed solve divides them by their
     /// pivot in a pass of their own.
-    urow_empty: Vec<usize>,
-    urow: Vec<usize>,
-    /// Per step: the divisor still owed when the value moves to its position after the
-    /// U solve (the pivot for steps with an empty `ucol` line, which that solve skips;
-    /// 1, an exact no-op, for the others).
-    ucol_div: Vec<f64>,
+    urow_empty: Owed,
+    /// Steps with an empty `ucol` line, which the U solve skips: their division by the
+    /// pivot is owed when the value moves to its position.
+    ucol_empty: Owed,
+}
+
+/// Steps whose value is still to be divided by their pivot, split by the pivot: a
+/// division by −1 is the negation bit for bit (logical columns, the most common pivots,
+/// are −1), and one by 1 is nothing, so only the other pivots pay for a division.
+#[derive(Clone, Debug, Default)]
+struct Owed {
+    /// Pivot −1.
+    negate: Vec<usize>,
+    /// Pivot neither 1 nor −1.
+    divide: Vec<usize>,
+}
+
+impl Owed {
+    fn build(&mut self, steps: impl Iterator<Item = usize>, diag: &[f64]) {
+        self.negate.clear();
+        self.divide.clear();
+        for k in steps {
+            if diag[k] == -1.0 {
+                self.negate.push(k);
+            } else if diag[k] != 1.0 {
+                self.divide.push(k);
+            }
+        }
+    }
+
+    /// Divide `v[at(k)]` by `diag[k]` for every owed step `k`.
+    fn pay(&self, v: &mut [f64], diag: &[f64], at: impl Fn(usize) -> usize) {
+        for &k in &self.negate {
+            let i = at(k);
+            v[i] = -v[i];
+        }
+        for &k in &self.divide {
+            let i = at(k);
+            v[i] /= diag[k];
+        }
+    }
 }
 
 impl SolveSteps {
@@ -323,17 +359,11 @@ impl SolveSteps {
         nonempty(lrow, &mut self.lrow);
         nonempty(ucol, &mut self.ucol);
         nonempty(urow, &mut self.urow);
-        self.urow_empty.clear();
+        let empty = |l: &Lines, k: usize| k >= l.lines() || l.start[k + 1] == l.start[k];
         self.urow_empty
-            .extend((0..n).filter(|&k| k >= urow.lines() || urow.start[k + 1] == urow.start[k]));
-        self.ucol_div.clear();
-        self.ucol_div.extend((0..n).map(|k| {
-            if k < ucol.lines() && ucol.start[k + 1] > ucol.start[k] {
-                1.0
-            } else {
-                diag[k]
-            }
-        }));
+            .build((0..n).filter(|&k| empty(urow, k)), diag);
+        self.ucol_empty
+            .build((0..n).filter(|&k| empty(ucol, k)), diag);
     }
 }
 
@@ -754,7 +784,7 @@ impl BasisLu {
     }
 
     /// Solve `L U v = b` in place, `b` indexed by rows, except that a step with an empty
-    /// `ucol` line is left undivided by its pivot ([`SolveSteps::ucol_div`] is owed).
+    /// `ucol` line is left undivided by its pivot ([`SolveSteps::ucol_empty`] is owed).
     fn solve_lu_owing(&self, b: &mut [f64]) {
         for &k in &self.steps.lcol {
             let x = b[self.prow[k]];
@@ -795,10 +825,7 @@ impl BasisLu {
         }
         // Steps whose U row is empty pass nothing on: their division can wait until
         // the steps before them are done.
-        for &k in &self.steps.urow_empty {
-            let r = self.prow[k];
-            w[r] /= self.diag[k];
-        }
+        self.steps.urow_empty.pay(w, &self.diag, |k| self.prow[k]);
         for &k in self.steps.lrow.iter().rev() {
             let y = w[self.prow[k]];
             if y != 0.0 {
@@ -820,9 +847,10 @@ impl BasisLu {
         if self.prow.len() < self.m {
             w.iter_mut().for_each(|x| *x = 0.0);
         }
-        for (k, &r) in self.prow.iter().enumerate() {
-            w[self.pcol[k]] = b[r] / self.steps.ucol_div[k];
+        for (&r, &c) in self.prow.iter().zip(&self.pcol) {
+            w[c] = b[r];
         }
+        self.steps.ucol_empty.pay(&mut w, &self.diag, |k| self.pcol[k]);
         b.copy_from_slice(&w[..b.len()]);
         self.work = w;
         for (e, &r) in self.etas.pos.iter().enumerate() {
