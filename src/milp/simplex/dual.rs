@@ -10,7 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::lu::BasisLu;
-use super::{ColStatus, DualSimplex, RunEnd, NONE, REFACTOR};
+use super::{ColStatus, DualSimplex, RunEnd, NONE};
 use crate::milp::cmp_f64;
 
 impl DualSimplex {
@@ -622,7 +622,7 @@ impl DualSimplex {
             self.lu.update(r, &col.v, &col.nz);
             // Position `r` (now `q`) is among them: `col[r] = ac ≠ 0`.
             self.track(infeasible, &col.nz);
-            if self.lu.updates() >= REFACTOR {
+            if self.lu.due() {
                 if !self.reinvert(may_perturb) {
                     return RunEnd::Failed;
                 }

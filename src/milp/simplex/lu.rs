@@ -58,6 +58,8 @@ const HYPER: usize = 10;
 /// problems of `scripts/bench-stl-suite`, a few hundred rows, measured no faster; the
 /// 1000-step scenario LP, 9,962 rows, 1.6× faster).
 const HYPER_MIN_ROWS: usize = 1000;
+/// Most eta updates on a basis of [`HYPER_MIN_ROWS`] rows or more (see [`BasisLu::due`]).
+const REFACTOR_MAX: usize = 256;
 /// "None" marker.
 const NONE: usize = usize::MAX;
 
@@ -693,6 +695,23 @@ impl BasisLu {
         self.etas.pos.len()
     }
 
+    /// Whether the eta file is due for a factorisation. Below [`HYPER_MIN_ROWS`] rows:
+    /// after [`REFACTOR`](super::REFACTOR) updates. On larger bases the eta columns are
+    /// short beside `L` and `U` (the 1000-step scenario LP: about 1% of a 9,962-row
+    /// factorisation each), so the file grows until it holds as many nonzeros as `L` and
+    /// `U` together, or [`REFACTOR_MAX`] updates.
+    pub(super) fn due(&self) -> bool {
+        let k = self.updates();
+        if k < super::REFACTOR {
+            return false;
+        }
+        if self.m < self.hyper_min_rows() || k >= REFACTOR_MAX {
+            return true;
+        }
+        let (l, u, e) = self.nnz();
+        e >= l + u
+    }
+
     /// Where this LU is in its update sequence: a basis snapshot taken here can be
     /// recovered with [`truncate`](Self::truncate) while those updates are still held.
     pub(super) fn mark(&self) -> Mark {
@@ -774,7 +793,6 @@ impl BasisLu {
     }
 
     /// Nonzeros of `L`, `U` (diagonal included) and the eta file.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub(super) fn nnz(&self) -> (usize, usize, usize) {
         (
             self.lcol.nnz(),
