@@ -693,7 +693,15 @@ struct SparseWork {
     nz: Vec<usize>,
     /// Entries already in `nz` while a right-hand side is assembled (all false otherwise).
     mark: Vec<bool>,
+    /// Running mean of the results' density (listed entries over `m`, weight
+    /// [`DENSITY_WEIGHT`] on the latest): the solves take the dense path when it is over
+    /// a tenth ([`BasisLu::ftran_sparse`]).
+    density: f64,
 }
+
+/// Weight of the latest solve in [`SparseWork::density`] (HiGHS's historical density
+/// keeps 0.95 of the old value too).
+const DENSITY_WEIGHT: f64 = 0.05;
 
 impl SparseWork {
     fn new(m: usize) -> Self {
@@ -701,6 +709,7 @@ impl SparseWork {
             v: vec![0.0; m],
             nz: Vec::new(),
             mark: vec![false; m],
+            density: 0.0,
         }
     }
 
@@ -731,13 +740,21 @@ impl SparseWork {
     /// `v ← B⁻¹ v`.
     fn ftran(&mut self, lu: &mut BasisLu) {
         self.seal();
-        lu.ftran_sparse(&mut self.v, &mut self.nz);
+        lu.ftran_sparse(&mut self.v, &mut self.nz, self.density);
+        self.observe();
     }
 
     /// `v ← B⁻ᵀ v`.
     fn btran(&mut self, lu: &mut BasisLu) {
         self.seal();
-        lu.btran_sparse(&mut self.v, &mut self.nz);
+        lu.btran_sparse(&mut self.v, &mut self.nz, self.density);
+        self.observe();
+    }
+
+    /// Fold the result just computed into [`SparseWork::density`].
+    fn observe(&mut self) {
+        let d = self.nz.len() as f64 / self.v.len().max(1) as f64;
+        self.density += DENSITY_WEIGHT * (d - self.density);
     }
 }
 

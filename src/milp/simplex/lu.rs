@@ -868,7 +868,9 @@ impl BasisLu {
         for (&r, &c) in self.prow.iter().zip(&self.pcol) {
             w[c] = b[r];
         }
-        self.steps.ucol_empty.pay(&mut w, &self.diag, |k| self.pcol[k]);
+        self.steps
+            .ucol_empty
+            .pay(&mut w, &self.diag, |k| self.pcol[k]);
         b.copy_from_slice(&w[..b.len()]);
         self.work = w;
         for (e, &r) in self.etas.pos.iter().enumerate() {
@@ -967,9 +969,9 @@ impl BasisLu {
     /// nonzero (every nonzero is listed, each once; some listed entries may be zero).
     /// Costs about the work of the nonzeros reached instead of `O(m)` when `nz` is short
     /// (Gilbert & Peierls' depth-first reach); falls back to the dense solve otherwise.
-    pub(super) fn ftran_sparse(&mut self, b: &mut [f64], nz: &mut Vec<usize>) {
+    pub(super) fn ftran_sparse(&mut self, b: &mut [f64], nz: &mut Vec<usize>, density: f64) {
         let m = self.m;
-        if m < self.hyper_min_rows() || nz.len() * HYPER > m || self.prow.len() < m {
+        if self.dense_solve(nz.len(), density) {
             self.ftran(b);
             nz.clear();
             nz.extend((0..m).filter(|&i| b[i] != 0.0));
@@ -1051,9 +1053,9 @@ impl BasisLu {
     /// [`BasisLu::btran`] for a sparse right-hand side: `nz` lists (each once) the basis
     /// positions where `c` may be nonzero on entry and, on exit, the rows where the result may be
     /// nonzero (as in [`BasisLu::ftran_sparse`]).
-    pub(super) fn btran_sparse(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
+    pub(super) fn btran_sparse(&mut self, c: &mut [f64], nz: &mut Vec<usize>, density: f64) {
         let m = self.m;
-        if m < self.hyper_min_rows() || nz.len() * HYPER > m || self.prow.len() < m {
+        if self.dense_solve(nz.len(), density) {
             self.btran(c);
             nz.clear();
             nz.extend((0..m).filter(|&i| c[i] != 0.0));
@@ -1129,6 +1131,18 @@ impl BasisLu {
         nz.clear();
         nz.extend(order.iter().map(|&k| self.prow[k]));
         self.dfs_order = order;
+    }
+
+    /// Whether a sparse solve takes the dense path: a small basis, a right-hand side with
+    /// `nnz` entries over `1 / HYPER` of `m`, a result predicted (`density`, the
+    /// caller's running mean of this solve's result density) over `1 / HYPER` full, or
+    /// an incomplete factorisation.
+    fn dense_solve(&self, nnz: usize, density: f64) -> bool {
+        let m = self.m;
+        m < self.hyper_min_rows()
+            || nnz * HYPER > m
+            || density * HYPER as f64 > 1.0
+            || self.prow.len() < m
     }
 
     /// [`HYPER_MIN_ROWS`], or 0 in tests that exercise the sparse paths on small bases.
@@ -1533,10 +1547,10 @@ mod tests {
                 let (mut a, mut b, mut list) = (rhs.clone(), rhs.clone(), nz.clone());
                 if transposed {
                     lu.btran(&mut a);
-                    lu.btran_sparse(&mut b, &mut list);
+                    lu.btran_sparse(&mut b, &mut list, 0.0);
                 } else {
                     lu.ftran(&mut a);
-                    lu.ftran_sparse(&mut b, &mut list);
+                    lu.ftran_sparse(&mut b, &mut list, 0.0);
                 }
                 assert!(close(&a, &b, 1e-12), "m={m} k={k} transposed={transposed}");
                 let mut seen = vec![false; m];
