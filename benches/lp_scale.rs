@@ -16,10 +16,13 @@
 //! * `LP_SCALE_ONLY=a,b`: keep the problems whose name contains `a` or `b`;
 //! * `LP_SCALE_STEPS=100,1000`: the scenario horizons (default `100,300,1000`);
 //! * `LP_SCALE_TIME_LIMIT=S`: our time limit per solve (default 300 s);
-//! * `LP_SCALE_REPEATS=N`: solves per problem, best time kept (default 1).
+//! * `LP_SCALE_REPEATS=N`: solves per problem, best time kept (default 1);
+//! * `LP_SCALE_ENGINE=simplex|clarabel`: the LP engine (default `auto`: Clarabel first on
+//!   these LPs under the default limit, `LpEngine::Auto`; `simplex` measures the dual
+//!   simplex alone).
 
 use riskstl::milp::mps::write_mps;
-use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver};
+use riskstl::milp::{BnbSettings, BranchAndBound, LpEngine, MilpProblem, MilpSolver};
 use riskstl::scenario::Scenario;
 use riskstl::sim::{step_problem, ControllerKind};
 use std::fmt::Write as _;
@@ -209,8 +212,14 @@ fn main() {
         }
     }
 
+    let lp_engine = match std::env::var("LP_SCALE_ENGINE").as_deref() {
+        Ok("simplex") => LpEngine::Simplex,
+        Ok("clarabel") => LpEngine::Clarabel,
+        _ => LpEngine::Auto,
+    };
     let solver = BranchAndBound::new(BnbSettings {
         time_limit,
+        lp_engine,
         ..BnbSettings::default()
     });
     let mut json = String::from("{");

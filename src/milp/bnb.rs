@@ -23,7 +23,8 @@
 //!    do all relaxations of quadratic objectives and of [`LpEngine::Clarabel`];
 //! 4. branching by pseudo-costs (gain per unit of rounding, product score), with strong
 //!    branching on candidates whose pseudo-costs are not yet reliable (their child
-//!    relaxations are kept, and a child that is infeasible is dropped at once);
+//!    relaxations are kept, and a child that is infeasible is dropped at once); on a
+//!    problem without objective, by inferences (`strong.rs`);
 //! 5. primal heuristics: simple and lock-based rounding at every node, fix-and-solve and a batch-fixing
 //!    dive at the root and every `heuristic_frequency` nodes, and a caller-supplied start,
 //!    which is the first incumbent when it is feasible (scaled violation <= `feas_tol`);
@@ -69,14 +70,38 @@ pub enum SolveStatus {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum LpEngine {
+    /// As `simplex`, except that a linear program (no integer variable) of 500 rows or
+    /// more under a time limit of 50 s or more goes to Clarabel's interior-point method
+    /// first (`IPM_MIN_ROWS`, `IPM_MIN_TIME`; the limit as set, so the choice does not
+    /// depend on the machine's speed). Its point is the answer when it is optimal and
+    /// satisfies the original rows and bounds within `feas_tol`; otherwise (infeasible,
+    /// unbounded, failed or inaccurate) the dual simplex solves the problem from the
+    /// start with the time left.
+    #[default]
+    Auto,
     /// Our dual simplex (`src/milp/simplex.rs`, internal), warm-started from the parent's basis, with
     /// Clarabel as the fallback when it cannot conclude; Clarabel alone for quadratic
     /// objectives.
-    #[default]
     Simplex,
     /// Clarabel's interior-point method for every relaxation (no warm start).
     Clarabel,
 }
+
+/// Rows from which [`LpEngine::Auto`] gives a linear program to the interior-point
+/// method first. Measured (docs/milp.md, "Large LPs"): the 100-, 300- and 1000-step
+/// scenario LPs (962 to 9,962 rows) take Clarabel 4, 28 and 65 ms against the dual
+/// simplex's 8, 53 and 355 ms, and a random 1000 × 3000 LP at 5% density 3.1 s against
+/// over 60 s; the small LPs of the tests and of MPC keep the simplex's exact vertices.
+pub const IPM_MIN_ROWS: usize = 500;
+
+/// The least time limit (seconds) under which [`LpEngine::Auto`] starts a linear program
+/// with the interior-point method: Clarabel looks at its time limit once per
+/// iteration, and its set-up and first iteration on a random 2000 × 5000 LP at 1%
+/// density took 4 s (a 0.3 s limit returned after 4.06 s, a 3 s limit after 5.83 s).
+/// With a limit of 50 s or more the 10% allowance of the time-limit promise covers one
+/// such iteration; under it the dual simplex, which checks the deadline at every pivot,
+/// solves the LP. The default limit (60 s) qualifies.
+pub const IPM_MIN_TIME: f64 = 50.0;
 
 /// Branch-and-bound limits and tolerances.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,7 +162,7 @@ impl Default for BnbSettings {
             reliability: 1,
             lp_max_iter: 100,
             lp_tol: 1e-7,
-            lp_engine: LpEngine::Simplex,
+            lp_engine: LpEngine::Auto,
         }
     }
 }

@@ -16,7 +16,10 @@ pub(crate) mod presolve;
 pub(crate) mod propagate;
 pub(crate) mod simplex;
 
-pub use bnb::{BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus};
+pub use bnb::{
+    BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus, IPM_MIN_ROWS,
+    IPM_MIN_TIME,
+};
 pub use model::{
     is_inf, MilpError, MilpProblem, ObjectiveSense, Row, VarKind, Variable, FEAS_TOL,
     INFINITE_BOUND,

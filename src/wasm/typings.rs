@@ -167,7 +167,7 @@ export interface BnbSettings {
   reliability?: number;
   lp_max_iter?: number;
   lp_tol?: number;
-  lp_engine?: "simplex" | "clarabel";
+  lp_engine?: "auto" | "simplex" | "clarabel";
 }
 
 /** A closed-loop control problem (docs/scenario.md). Unknown fields are rejected. */

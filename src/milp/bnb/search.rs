@@ -6,9 +6,9 @@ use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
-use super::pseudocost::PseudoCosts;
+use super::pseudocost::{Inferences, PseudoCosts};
 use super::strong::ChildEval;
-use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus};
+use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus, IPM_MIN_ROWS, IPM_MIN_TIME};
 use crate::milp::cmp_f64;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -122,6 +122,11 @@ fn solve_min(
     } else {
         p.clone()
     };
+    if s.lp_engine == LpEngine::Auto && p.rows.len() >= IPM_MIN_ROWS {
+        if let Some(sol) = ipm_first(&p, s, clock) {
+            return sol;
+        }
+    }
     let mut search = Search::new(&p, s);
     search.clock = clock;
     if let Some(x) = start {
@@ -164,6 +169,56 @@ fn solve_min(
     sol
 }
 
+/// [`LpEngine::Auto`] on a linear program under a time limit of [`IPM_MIN_TIME`] or more:
+/// Clarabel over the root box. Its point is the
+/// answer when it is optimal and feasible within `feas_tol` on the rows and bounds
+/// (`None` otherwise: the search then starts over with the simplex), or the time limit
+/// stopped it (then a `LimitReached` without a point).
+fn ipm_first(p: &MilpProblem, s: &BnbSettings, clock: Clock) -> Option<MilpSolution> {
+    if p.vars.iter().any(|v| v.kind != VarKind::Continuous) {
+        return None;
+    }
+    let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
+    let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
+    // On the limit as set, not on the time left: the choice must not depend on speed.
+    if s.time_limit < IPM_MIN_TIME {
+        return None;
+    }
+    let deadline = Deadline::new(clock, s.time_limit);
+    let tuning = LpTuning {
+        max_iter: s.lp_max_iter,
+        tol_gap: s.lp_tol,
+        tol_feas: s.lp_tol,
+        equilibrate: true,
+        time_limit: deadline.remaining(),
+    };
+    let solution = |status, x: Option<Vec<f64>>, z: Option<f64>, bound| MilpSolution {
+        status,
+        x,
+        objective: z,
+        best_bound: bound,
+        nodes: 1,
+        time_ms: clock.millis(),
+        lp_count: 1,
+        simplex_iterations: 0,
+        clarabel_fallbacks: 0,
+    };
+    match solve_relaxation(p, &lo, &hi, &tuning) {
+        LpOutcome::Optimal { x, .. } if p.is_feasible_within(&x, s.feas_tol) => {
+            let z = p.objective_value(&x);
+            z.is_finite()
+                .then(|| solution(SolveStatus::Optimal, Some(x), Some(z), z))
+        }
+        LpOutcome::Stopped => Some(solution(
+            SolveStatus::LimitReached,
+            None,
+            None,
+            f64::NEG_INFINITY,
+        )),
+        _ => None,
+    }
+}
+
 /// After this many node roundings in a row found no point (an MPC step that is
 /// infeasible, or whose shifted plan no longer fits), the rounding and its LP run only
 /// at every this-many-th node until one succeeds. Callgrind on the paper experiment
@@ -184,6 +239,12 @@ pub(super) struct Search<'a> {
     pub(super) incumbent: Option<(Vec<f64>, f64)>,
     heap: BinaryHeap<Node>,
     pub(super) pc: PseudoCosts,
+    /// Inference history (used for branching on problems without objective).
+    pub(super) inferences: Inferences,
+    /// The objective is zero: every feasible point is optimal, every gain zero.
+    pub(super) feasibility: bool,
+    /// Integer bounds the last [`Search::propagate_node`] tightened.
+    pub(super) last_inferences: usize,
     pub(super) nodes: usize,
     pub(super) lp_count: usize,
     next_id: usize,
@@ -225,6 +286,9 @@ impl<'a> Search<'a> {
             root_lo: p.vars.iter().map(|v| v.lower).collect(),
             root_hi: p.vars.iter().map(|v| v.upper).collect(),
             pc: PseudoCosts::new(ints.len()),
+            inferences: Inferences::new(ints.len()),
+            feasibility: p.objective.iter().all(|&(_, c)| c == 0.0) && p.quadratic.is_empty(),
+            last_inferences: 0,
             clock: Clock::start(),
             incumbent: None,
             heap: BinaryHeap::new(),
@@ -241,7 +305,7 @@ impl<'a> Search<'a> {
             },
             unbounded: false,
             simplex: match s.lp_engine {
-                LpEngine::Simplex => DualSimplex::new(
+                LpEngine::Simplex | LpEngine::Auto => DualSimplex::new(
                     p,
                     SimplexSettings {
                         primal_tol: s.lp_tol,
@@ -570,7 +634,11 @@ impl<'a> Search<'a> {
             self.current_box = node.pbox.take();
             return self.after_lp(node, x, bound, &lo, &hi);
         }
-        let Some((lo, hi)) = self.propagate_node(&mut node) else {
+        let propagated = self.propagate_node(&mut node);
+        if let (Some(b), true) = (node.branch, propagated.is_some()) {
+            self.inferences.record(b.pos, b.up, self.last_inferences);
+        }
+        let Some((lo, hi)) = propagated else {
             return Vec::new();
         };
         self.current_box = self.last_box.take();
@@ -604,6 +672,7 @@ impl<'a> Search<'a> {
     /// tightens within the feasibility tolerance, see `propagate`).
     pub(super) fn propagate_node(&mut self, node: &mut Node) -> Option<(Vec<f64>, Vec<f64>)> {
         self.last_box = None;
+        self.last_inferences = 0;
         if self.s.propagation_passes == 0 {
             return Some(self.full_bounds(node));
         }
@@ -632,10 +701,13 @@ impl<'a> Search<'a> {
             }
         }
         self.last_box = Some(Arc::new((lo.clone(), hi.clone())));
+        let mut tightened = 0;
         for (k, &j) in self.ints.iter().enumerate() {
+            tightened += usize::from(node.lo[k] != lo[j] || node.hi[k] != hi[j]);
             node.lo[k] = lo[j];
             node.hi[k] = hi[j];
         }
+        self.last_inferences = tightened;
         Some((lo, hi))
     }
 
@@ -728,6 +800,7 @@ impl<'a> Search<'a> {
                     bound,
                     warm,
                     pbox,
+                    ..
                 } => {
                     let mut c = self.make_node(node.depth + 1, bound, lo, hi, None);
                     c.cached = Some((x, bound));

@@ -7,6 +7,15 @@
 //! gains update the pseudo-costs, a child that is infeasible or reaches the cutoff is
 //! pruned (a candidate with one pruned child is taken at once: the node then has a single
 //! child), and the solved children keep their relaxation so it is not solved again.
+//!
+//! On a problem without objective every gain is zero and every pseudo-cost says nothing.
+//! There the candidates are ranked by their inference history instead (the integer
+//! bounds propagation tightened after branching on them, `pseudocost.rs`), and a
+//! strong-branched child scores by its own inferences: the variables whose fixing
+//! decides most of the others go first (inference branching, Achterberg 2007). On the
+//! full STL suite's 44 feasibility instances this solved door-puzzle2-t20/t30-feas,
+//! which stopped at a 10 s limit (Gurobi 0.15 s), and moved the geometric mean from
+//! 2.10× to 1.90–2.06× Gurobi's time (docs/milp.md).
 
 use super::super::conic::LpOutcome;
 use super::super::simplex::WarmStart;
@@ -29,6 +38,8 @@ pub(super) enum ChildEval {
         bound: f64,
         warm: Option<Arc<WarmStart>>,
         pbox: Option<NodeBox>,
+        /// Integer bounds its propagation tightened.
+        inferences: usize,
     },
 }
 
@@ -56,7 +67,11 @@ impl Search<'_> {
         let mut ranked: Vec<(usize, f64, f64)> = frac
             .iter()
             .map(|&(k, f)| {
-                let (d, u) = self.pc.estimate(k, f);
+                let (d, u) = if self.feasibility {
+                    self.inferences.estimate(k)
+                } else {
+                    self.pc.estimate(k, f)
+                };
                 (k, f, d.max(EPS) * u.max(EPS))
             })
             .collect();
@@ -80,12 +95,18 @@ impl Search<'_> {
             let v = x[self.ints[k]];
             let down = self.eval_child(node, k, false, v);
             let up = self.eval_child(node, k, true, v);
+            let feasibility = self.feasibility;
             let gain = |e: &ChildEval, dist: f64, est: f64| match e {
                 ChildEval::Pruned => PRUNED_GAIN,
+                ChildEval::Solved { inferences, .. } if feasibility => *inferences as f64,
                 ChildEval::Solved { bound, .. } => (bound - node.bound).max(0.0),
                 ChildEval::Unknown => est * dist,
             };
-            let (ed, eu) = self.pc.estimate(k, f);
+            let (ed, eu) = if feasibility {
+                self.inferences.estimate(k)
+            } else {
+                self.pc.estimate(k, f)
+            };
             let (gd, gu) = (gain(&down, 1.0, ed), gain(&up, 1.0, eu));
             let one_pruned = matches!(down, ChildEval::Pruned) || matches!(up, ChildEval::Pruned);
             if matches!(down, ChildEval::Pruned) && matches!(up, ChildEval::Pruned) {
@@ -126,6 +147,8 @@ impl Search<'_> {
             return ChildEval::Pruned;
         };
         let pbox = self.last_box.take();
+        let inferences = self.last_inferences;
+        self.inferences.record(k, up, inferences);
         let dist = if up { 1.0 - f } else { f };
         let parent = self.current_warm.clone();
         self.restore(&parent);
@@ -147,6 +170,7 @@ impl Search<'_> {
                     bound,
                     warm,
                     pbox,
+                    inferences,
                 }
             }
             _ => ChildEval::Unknown,
