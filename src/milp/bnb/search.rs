@@ -775,7 +775,7 @@ impl<'a> Search<'a> {
     }
 
     /// Two children on the chosen variable (see `strong.rs`); the plunge goes to the
-    /// cheaper side.
+    /// cheaper side (on a problem without objective, to the side with more inferences).
     fn branch(&mut self, node: Node, frac: &[(usize, f64)], x: &[f64]) -> Vec<(Node, bool)> {
         let Some(choice) = self.choose(&node, frac, x) else {
             return Vec::new();
@@ -824,7 +824,16 @@ impl<'a> Search<'a> {
             out.push(child);
         }
         let prefer_up = if let [d, u] = out.as_slice() {
-            if d.cached.is_some() && u.cached.is_some() {
+            if self.feasibility {
+                // No objective: plunge into the side whose branchings tightened more
+                // bounds (it settles, or fails, sooner).
+                let (id, iu) = self.inferences.estimate(k);
+                if id == iu {
+                    f >= 0.5
+                } else {
+                    iu > id
+                }
+            } else if d.cached.is_some() && u.cached.is_some() {
                 u.bound < d.bound
             } else {
                 let (gd, gu) = self.pc.estimate(k, f);

@@ -12,10 +12,12 @@
 //! There the candidates are ranked by their inference history instead (the integer
 //! bounds propagation tightened after branching on them, `pseudocost.rs`), and a
 //! strong-branched child scores by its own inferences: the variables whose fixing
-//! decides most of the others go first (inference branching, Achterberg 2007). On the
-//! full STL suite's 44 feasibility instances this solved door-puzzle2-t20/t30-feas,
-//! which stopped at a 10 s limit (Gurobi 0.15 s), and moved the geometric mean from
-//! 2.10× to 1.90–2.06× Gurobi's time (docs/milp.md).
+//! decides most of the others go first (inference branching, Achterberg 2007); the
+//! plunge then takes the side with more inferences (`search.rs`). On the full STL
+//! suite's 44 feasibility instances this solved door-puzzle2-t20/t30-feas, which
+//! stopped at a 10 s limit (Gurobi 0.15 s), and moved the geometric mean from 2.10× to
+//! 1.90–2.06× Gurobi's time, and the plunge rule from 2.65× to 2.27× in a slower hour
+//! (docs/milp.md).
 
 use super::super::conic::LpOutcome;
 use super::super::simplex::WarmStart;
