@@ -122,10 +122,8 @@ fn solve_min(
     } else {
         p.clone()
     };
-    if s.lp_engine == LpEngine::Auto && p.rows.len() >= IPM_MIN_ROWS {
-        if let Some(sol) = ipm_first(&p, s, clock) {
-            return sol;
-        }
+    if let Some(sol) = ipm_first(&p, s, clock) {
+        return sol;
     }
     let mut search = Search::new(&p, s);
     search.clock = clock;
@@ -169,21 +167,22 @@ fn solve_min(
     sol
 }
 
-/// [`LpEngine::Auto`] on a linear program under a time limit of [`IPM_MIN_TIME`] or more:
-/// Clarabel over the root box. Its point is the
-/// answer when it is optimal and feasible within `feas_tol` on the rows and bounds
-/// (`None` otherwise: the search then starts over with the simplex), or the time limit
-/// stopped it (then a `LimitReached` without a point).
+/// [`LpEngine::Auto`] on a linear program of [`IPM_MIN_ROWS`] rows or more under a time
+/// limit of [`IPM_MIN_TIME`] or more (`None` on any other problem): Clarabel over the
+/// root box. Its point is the answer when it is optimal and feasible within `feas_tol`
+/// on the rows and bounds (`None` otherwise: the search then starts over with the
+/// simplex), or the time limit stopped it (then a `LimitReached` without a point).
 fn ipm_first(p: &MilpProblem, s: &BnbSettings, clock: Clock) -> Option<MilpSolution> {
-    if p.vars.iter().any(|v| v.kind != VarKind::Continuous) {
+    // On the limit as set, not on the time left: the choice must not depend on speed.
+    if s.lp_engine != LpEngine::Auto
+        || p.rows.len() < IPM_MIN_ROWS
+        || s.time_limit < IPM_MIN_TIME
+        || p.vars.iter().any(|v| v.kind != VarKind::Continuous)
+    {
         return None;
     }
     let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
     let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
-    // On the limit as set, not on the time left: the choice must not depend on speed.
-    if s.time_limit < IPM_MIN_TIME {
-        return None;
-    }
     let deadline = Deadline::new(clock, s.time_limit);
     let tuning = LpTuning {
         max_iter: s.lp_max_iter,
@@ -635,7 +634,7 @@ impl<'a> Search<'a> {
             return self.after_lp(node, x, bound, &lo, &hi);
         }
         let propagated = self.propagate_node(&mut node);
-        if let (Some(b), true) = (node.branch, propagated.is_some()) {
+        if let (Some(b), Some(_)) = (node.branch, &propagated) {
             self.inferences.record(b.pos, b.up, self.last_inferences);
         }
         let Some((lo, hi)) = propagated else {

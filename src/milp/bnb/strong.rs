@@ -69,11 +69,7 @@ impl Search<'_> {
         let mut ranked: Vec<(usize, f64, f64)> = frac
             .iter()
             .map(|&(k, f)| {
-                let (d, u) = if self.feasibility {
-                    self.inferences.estimate(k)
-                } else {
-                    self.pc.estimate(k, f)
-                };
+                let (d, u) = self.estimate(k, f);
                 (k, f, d.max(EPS) * u.max(EPS))
             })
             .collect();
@@ -104,11 +100,7 @@ impl Search<'_> {
                 ChildEval::Solved { bound, .. } => (bound - node.bound).max(0.0),
                 ChildEval::Unknown => est * dist,
             };
-            let (ed, eu) = if feasibility {
-                self.inferences.estimate(k)
-            } else {
-                self.pc.estimate(k, f)
-            };
+            let (ed, eu) = self.estimate(k, f);
             let (gd, gu) = (gain(&down, 1.0, ed), gain(&up, 1.0, eu));
             let one_pruned = matches!(down, ChildEval::Pruned) || matches!(up, ChildEval::Pruned);
             if matches!(down, ChildEval::Pruned) && matches!(up, ChildEval::Pruned) {
@@ -129,6 +121,16 @@ impl Search<'_> {
             }
         }
         best.map(|b| b.0)
+    }
+
+    /// Estimated (down, up) gains of position `k` at fractional part `f`: pseudo-costs, or
+    /// on a problem without objective the inference history.
+    fn estimate(&self, k: usize, f: f64) -> (f64, f64) {
+        if self.feasibility {
+            self.inferences.estimate(k)
+        } else {
+            self.pc.estimate(k, f)
+        }
     }
 
     /// Propagate and solve one child of `node`: position `k` (LP value `v`) down or up.
