@@ -124,8 +124,8 @@ impl MonteCarlo {
 }
 
 /// Runs `runs` of one controller type. `progress(done)` is called after each run
-/// (sequential) or each batch of runs (parallel, batches of twice the thread count); when
-/// it returns `false` the remaining runs are skipped.
+/// (sequential) or each batch of runs (parallel, batches of eight times the thread
+/// count); when it returns `false` the remaining runs are skipped.
 ///
 /// # Errors
 /// [`SimError::TooManyRuns`] for more than [`MAX_RUNS`] runs, [`SimError::Cancelled`]
@@ -189,9 +189,16 @@ pub(crate) fn for_each_run(
     Ok(done)
 }
 
+/// Runs of one parallel batch per thread. The threads wait for the slowest run of a
+/// batch, and the paper's runs differ in cost by up to 10×: on 2 threads, batches of 4
+/// runs kept them busy 1.82 s of CPU per wall second in `experiment paper --runs 100`,
+/// batches of 16 and 32 runs 1.92 and 1.93 (2026-12-22, the same binary alternating).
+#[cfg(feature = "parallel")]
+const RUNS_PER_THREAD: usize = 8;
+
 #[cfg(feature = "parallel")]
 fn batch_size() -> usize {
-    2 * rayon::current_num_threads().max(1)
+    RUNS_PER_THREAD * rayon::current_num_threads().max(1)
 }
 
 #[cfg(not(feature = "parallel"))]
