@@ -11,7 +11,8 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, S
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use riskstl::milp::{
-    BnbSettings, BranchAndBound, LpEngine, MilpProblem, MilpSolver, SolveStatus, VarKind,
+    BnbSettings, BranchAndBound, BranchingMemory, LpEngine, MilpProblem, MilpSolver, SolveStatus,
+    VarKind,
 };
 
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
@@ -273,6 +274,54 @@ fn match_brute_force(lp_engine: LpEngine) {
     }
     assert!(feasible >= 100, "only {feasible} feasible problems");
     assert!(infeasible >= 20, "only {infeasible} infeasible problems");
+}
+
+#[test]
+fn random_milps_match_brute_force_with_a_carried_branching_memory() {
+    // One memory through all problems: their variables share names (b0, b1, ...), so
+    // every solve ranks by the gains the previous problem left. The memory steers the
+    // branching only; the answers must stay the brute-force ones. One strong-branching
+    // candidate a node, so that the ranking decides which (with four, these small
+    // problems strong-branch every fractional variable and the ranking never matters).
+    let solver = BranchAndBound::new(BnbSettings {
+        strong_candidates: 1,
+        ..tight_settings()
+    });
+    let mut memory = BranchingMemory::new();
+    let (mut recalled, mut steered, mut widest) = (0, 0, 0);
+    for seed in 0..240u64 {
+        let p = random_problem(seed);
+        widest = widest.max(p.n_integer());
+        let reference = brute_force(&p);
+        recalled += usize::from(!memory.is_empty());
+        let plain = solver.solve(&p, None).unwrap();
+        let sol = solver.solve_remembering(&p, None, &mut memory).unwrap();
+        steered += usize::from(plain.nodes != sol.nodes);
+        // Replaced by each search (a solve that presolve ends keeps the one before).
+        assert!(memory.len() <= widest, "seed {seed}: memory of one problem");
+        match reference {
+            None => assert_eq!(sol.status, SolveStatus::Infeasible, "seed {seed}: {sol:?}"),
+            Some(z) => {
+                assert_eq!(sol.status, SolveStatus::Optimal, "seed {seed}: {sol:?}");
+                let got = sol.objective.unwrap();
+                assert!(
+                    (got - z).abs() <= 1e-5 * (1.0 + z.abs()),
+                    "seed {seed}: bnb {got} vs brute force {z}"
+                );
+                assert!(
+                    p.max_violation(sol.x.as_ref().unwrap()) <= 1e-5,
+                    "seed {seed}"
+                );
+                assert!(sol.best_bound >= z - 1e-5 * (1.0 + z.abs()));
+            }
+        }
+    }
+    assert!(
+        recalled >= 200,
+        "the memory was empty before {} solves",
+        240 - recalled
+    );
+    assert!(steered > 0, "the memory never changed a search");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Cross-platform reproducibility pins of the branch and bound: FNV-1a hashes of the
 //! solve statistics and solution bits of the paper's MPC step problems (scenario preset
-//! `paper`, steps 0–3, both controllers, 200-node limit, no binding time limit).
+//! `paper`, steps 0–3, both controllers, 200-node limit, no binding time limit), each
+//! solved alone and in sequence with a branching memory.
 //!
 //! Not correctness checks (tests/milp_engines.rs and tests/milp_bruteforce.rs check the
 //! optima): the same file runs natively and under wasm-bindgen-test in Node, and the
@@ -8,7 +9,7 @@
 //! `f64::max(-0.0, 0.0)`, whose sign differs between x86-64 and wasm32, steering the
 //! node order. A deliberate change of the search must update the pin.
 
-use riskstl::milp::{BnbSettings, BranchAndBound, MilpSolver};
+use riskstl::milp::{BnbSettings, BranchAndBound, BranchingMemory, MilpSolution, MilpSolver};
 use riskstl::mpc::ControllerKind;
 use riskstl::scenario::preset;
 use riskstl::sim::step_problem;
@@ -30,27 +31,18 @@ fn paper_step_solves_are_pinned() {
         ..BnbSettings::default()
     });
     let mut h = 0xcbf29ce484222325u64;
+    // The same steps solved in sequence with one branching memory per controller, as
+    // the closed loop does.
+    let mut h_memory = 0xcbf29ce484222325u64;
     for kind in [ControllerKind::Nominal, ControllerKind::Tightened] {
+        let mut memory = BranchingMemory::new();
         for t in 0..4 {
             let m = step_problem(&prepared.problem, kind, t).unwrap();
-            let s = solver.solve(&m.problem, None).unwrap();
-            let counts = [
-                s.nodes,
-                s.lp_count,
-                s.simplex_iterations,
-                s.clarabel_fallbacks,
-            ];
-            fnv(
-                &mut h,
-                counts.iter().flat_map(|c| (*c as u64).to_le_bytes()),
-            );
-            fnv(
-                &mut h,
-                s.objective.unwrap_or(f64::NAN).to_bits().to_le_bytes(),
-            );
-            for x in s.x.unwrap_or_default() {
-                fnv(&mut h, (x + 0.0).to_bits().to_le_bytes());
-            }
+            hash_solution(&mut h, solver.solve(&m.problem, None).unwrap());
+            let s = solver
+                .solve_remembering(&m.problem, None, &mut memory)
+                .unwrap();
+            hash_solution(&mut h_memory, s);
         }
     }
     // Re-pinned for the Markowitz basis LU and the FEAS_TOL rule (issue 10), the
@@ -59,5 +51,22 @@ fn paper_step_solves_are_pinned() {
     // and the warm starts that drop, replay or add eta updates instead of
     // refactorising and the back-off of node roundings (issue 10), which change the
     // pivots and the search.
-    assert_eq!(h, 16083709747525653089);
+    // and the closed loop's branching memory (issue 10), which changes the trajectory
+    // that steps 1-3 start from.
+    assert_eq!(h, 4511843314259892021);
+    assert_eq!(h_memory, 6794142161323851163);
+}
+
+fn hash_solution(h: &mut u64, s: MilpSolution) {
+    let counts = [
+        s.nodes,
+        s.lp_count,
+        s.simplex_iterations,
+        s.clarabel_fallbacks,
+    ];
+    fnv(h, counts.iter().flat_map(|c| (*c as u64).to_le_bytes()));
+    fnv(h, s.objective.unwrap_or(f64::NAN).to_bits().to_le_bytes());
+    for x in s.x.unwrap_or_default() {
+        fnv(h, (x + 0.0).to_bits().to_le_bytes());
+    }
 }

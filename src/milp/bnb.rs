@@ -37,6 +37,20 @@
 //! branched on without LP information; a fully fixed node that fails is "lost" and ends the
 //! solve as [`SolveStatus::NumericalTrouble`] unless the incumbent beats its bound.
 //!
+//! *Branching memory.* A receding-horizon loop solves a sequence of problems that differ
+//! by one step: the same disjunctions at the same absolute steps, a step of the past
+//! fixed. [`BranchAndBound::solve_remembering`] hands the per-unit gains learned by one
+//! solve to the next, keyed by variable name and rank among the integer variables of
+//! that name (the STL encoder names a disjunct by its operator, absolute step and
+//! index). A variable not yet observed in the new solve is ranked by its remembered
+//! gain instead of the average of the others. It is still strong-branched until it has
+//! `reliability` observations of its own, but only the best ranked such candidate per
+//! node (`strong.rs`); taking the remembered gains as observations doubled the nodes of
+//! the paper's experiment. On `experiment paper --runs 100 --seed 1` the memory cut the
+//! mean nodes per solve from 35.2 to 22.1 (nominal) and from 47.8 to 34.7 (tightened),
+//! and the tightened solves stopped at the node limit 26 times instead of 34;
+//! docs/milp.md has the times.
+//!
 //! The MILP encodings of the paper's STL constraints (eq. (X_reform) after tightening)
 //! are the main customers; the search is deterministic (no hashing, no time-dependent
 //! decisions besides the time limit), so a problem gives the same nodes everywhere.
@@ -47,6 +61,7 @@ mod search;
 mod strong;
 
 use super::model::{MilpError, MilpProblem};
+pub use pseudocost::BranchingMemory;
 use serde::{Deserialize, Serialize};
 
 /// How a solve ended.
@@ -266,6 +281,24 @@ impl BranchAndBound {
     pub fn new(settings: BnbSettings) -> Self {
         BranchAndBound { settings }
     }
+
+    /// [`MilpSolver::solve`] for one of a sequence of similar problems, such as the
+    /// steps of a receding-horizon loop: pseudo-costs learned by the previous solve
+    /// (`memory`) rank the variables this solve has not observed yet, and `memory` is
+    /// replaced by what this solve learned (module docs, "Branching memory").
+    ///
+    /// # Errors
+    /// As [`MilpSolver::solve`].
+    pub fn solve_remembering(
+        &self,
+        problem: &MilpProblem,
+        start: Option<&[f64]>,
+        memory: &mut BranchingMemory,
+    ) -> Result<MilpSolution, MilpError> {
+        problem.validate()?;
+        self.settings.validate()?;
+        Ok(search::solve(problem, &self.settings, start, Some(memory)))
+    }
 }
 
 impl MilpSolver for BranchAndBound {
@@ -276,6 +309,6 @@ impl MilpSolver for BranchAndBound {
     ) -> Result<MilpSolution, MilpError> {
         problem.validate()?;
         self.settings.validate()?;
-        Ok(search::solve(problem, &self.settings, start))
+        Ok(search::solve(problem, &self.settings, start, None))
     }
 }

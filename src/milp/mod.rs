@@ -17,8 +17,8 @@ pub(crate) mod propagate;
 pub(crate) mod simplex;
 
 pub use bnb::{
-    BnbSettings, BranchAndBound, LpEngine, MilpSolution, MilpSolver, SolveStatus, IPM_MIN_ROWS,
-    IPM_MIN_TIME,
+    BnbSettings, BranchAndBound, BranchingMemory, LpEngine, MilpSolution, MilpSolver, SolveStatus,
+    IPM_MIN_ROWS, IPM_MIN_TIME,
 };
 pub use model::{
     is_inf, MilpError, MilpProblem, ObjectiveSense, Row, VarKind, Variable, FEAS_TOL,

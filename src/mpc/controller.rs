@@ -1,11 +1,15 @@
 //! [`MpcController`]: one solve per control step, warm start, fallback.
+//!
+//! Each solve starts from the previous plan shifted by one step (the warm start) and
+//! from the pseudo-costs the previous solve learned (its [`BranchingMemory`], which
+//! ranks the branching candidates; `src/milp/bnb.rs`, "Branching memory").
 
 use super::problem::{
     build_recovery_problem, build_relaxed_problem, build_step_problem, MpcProblem,
 };
 use super::ControllerKind;
 use crate::milp::encode::StlMilp;
-use crate::milp::{BnbSettings, BranchAndBound, MilpSolver, SolveStatus};
+use crate::milp::{BnbSettings, BranchAndBound, BranchingMemory, SolveStatus};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
@@ -122,6 +126,9 @@ pub struct MpcController<'a> {
     kind: ControllerKind,
     solver: BranchAndBound,
     plan: Option<Plan>,
+    /// Pseudo-costs of the last solve, for the next one
+    /// ([`BranchAndBound::solve_remembering`]).
+    memory: BranchingMemory,
 }
 
 impl<'a> MpcController<'a> {
@@ -138,6 +145,7 @@ impl<'a> MpcController<'a> {
             kind,
             solver: BranchAndBound::new(solver),
             plan: None,
+            memory: BranchingMemory::new(),
         }
     }
 
@@ -151,6 +159,18 @@ impl<'a> MpcController<'a> {
     /// step is shared between runs).
     pub fn resume(&mut self, plan: Option<Plan>) {
         self.plan = plan;
+    }
+
+    /// The pseudo-costs the last solve learned, which rank the branching of the next
+    /// ([`BranchAndBound::solve_remembering`]).
+    pub fn branching_memory(&self) -> &BranchingMemory {
+        &self.memory
+    }
+
+    /// Continue from pseudo-costs learned elsewhere (with [`MpcController::resume`],
+    /// when the outcome of a step is shared between runs).
+    pub fn set_branching_memory(&mut self, memory: BranchingMemory) {
+        self.memory = memory;
     }
 
     /// Plan at step `t` from the observed states `past` (`past.len() == t + 1`) and
@@ -189,10 +209,14 @@ impl<'a> MpcController<'a> {
     fn solve(&mut self, milp: &StlMilp, t: usize, past: &[Vec<f64>]) -> Attempt {
         let start = self.warm_start(milp, t, past);
         let warm = start.is_some();
-        let sol = match self.solver.solve(&milp.problem, start.as_deref()) {
-            Ok(s) => s,
-            Err(e) => return Attempt::failed(None, Some(e.to_string())),
-        };
+        let sol =
+            match self
+                .solver
+                .solve_remembering(&milp.problem, start.as_deref(), &mut self.memory)
+            {
+                Ok(s) => s,
+                Err(e) => return Attempt::failed(None, Some(e.to_string())),
+            };
         let usable = matches!(sol.status, SolveStatus::Optimal | SolveStatus::LimitReached);
         match (usable, sol.x.as_deref().and_then(|x| extract(milp, x, t))) {
             (true, Some(plan)) => {

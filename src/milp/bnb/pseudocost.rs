@@ -6,14 +6,75 @@
 //! average of the known ones (1 when none is known), which makes the rule most-fractional
 //! at the start of the search.
 //!
+//! A [`BranchingMemory`] carries the learned per-unit gains from one solve to the next
+//! of a sequence of similar problems (the steps of a receding-horizon loop): a variable
+//! the new solve has not observed yet is scored by the gain remembered for the variable
+//! of the same key (module docs of `bnb.rs`) instead of the average. A remembered gain
+//! is not an observation: the variable counts as unreliable until it has `reliability`
+//! observations of its own, and `strong.rs` strong-branches only the best ranked of such
+//! candidates per node.
+//!
 //! [`Inferences`] keeps, in the same way, the average number of integer bounds that
 //! propagation tightened after each branching (the inference history of SCIP's
 //! inference branching, Achterberg 2007, section 5.3): on a problem without objective
 //! every gain is zero, and the branching ranks by inferences instead.
 
+use crate::milp::model::MilpProblem;
+use std::collections::BTreeMap;
+
+/// Per-unit (down, up) gains learned by earlier solves, by variable key: see
+/// [`crate::milp::BranchAndBound::solve_remembering`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BranchingMemory {
+    gains: BTreeMap<String, [f64; 2]>,
+}
+
+impl BranchingMemory {
+    /// Nothing remembered.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of variables remembered.
+    pub fn len(&self) -> usize {
+        self.gains.len()
+    }
+
+    /// Whether nothing is remembered.
+    pub fn is_empty(&self) -> bool {
+        self.gains.is_empty()
+    }
+
+    /// The remembered per-unit (down, up) gains of the variable with key `key` (NaN for
+    /// a direction never observed).
+    pub fn get(&self, key: &str) -> Option<[f64; 2]> {
+        self.gains.get(key).copied()
+    }
+}
+
+/// The memory key of each integer variable of `p` (positions as `ints`): its name and
+/// its rank among the integer variables of that name (`"or[6]#0@2"` for the second
+/// `or[6]#0`), so that the same encoder gives the same key to the same disjunct at the
+/// same absolute step in consecutive MPC problems. A key that names another variable
+/// in the next problem costs only a worse ranking, never a wrong answer.
+pub(super) fn memory_keys(p: &MilpProblem, ints: &[usize]) -> Vec<String> {
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    ints.iter()
+        .map(|&j| {
+            let name = p.vars[j].name.as_str();
+            let rank = seen.entry(name).or_insert(0);
+            *rank += 1;
+            format!("{name}@{rank}")
+        })
+        .collect()
+}
+
 /// Pseudo-cost statistics, indexed by integer-variable position.
 #[derive(Clone, Debug)]
 pub struct PseudoCosts {
+    /// Remembered per-unit (down, up) gains (NaN: none), used where a direction has no
+    /// observation yet.
+    prior: Vec<[f64; 2]>,
     down_sum: Vec<f64>,
     down_n: Vec<u32>,
     up_sum: Vec<f64>,
@@ -24,10 +85,45 @@ impl PseudoCosts {
     /// No observations for `n` integer variables.
     pub fn new(n: usize) -> Self {
         PseudoCosts {
+            prior: vec![[f64::NAN; 2]; n],
             down_sum: vec![0.0; n],
             down_n: vec![0; n],
             up_sum: vec![0.0; n],
             up_n: vec![0; n],
+        }
+    }
+
+    /// Take the remembered gains of the variables whose key is in `memory`.
+    pub(super) fn recall(&mut self, memory: &BranchingMemory, keys: &[String]) {
+        for (k, key) in keys.iter().enumerate() {
+            if let (Some(g), Some(p)) = (memory.get(key), self.prior.get_mut(k)) {
+                *p = g;
+            }
+        }
+    }
+
+    /// Replace `memory` by this solve's per-unit gains: a direction's own average, else
+    /// the gain it was given, for every variable with either (the variables of earlier
+    /// problems that this one no longer has are dropped, so the memory is never larger
+    /// than one problem; a solve that ends before the search, in presolve, leaves the
+    /// memory as it was).
+    pub(super) fn remember(&self, memory: &mut BranchingMemory, keys: &[String]) {
+        memory.gains.clear();
+        for (k, key) in keys.iter().enumerate() {
+            let own = |sum: &[f64], n: &[u32], d: usize| {
+                if n[k] > 0 {
+                    sum[k] / f64::from(n[k])
+                } else {
+                    self.prior[k][d]
+                }
+            };
+            let g = [
+                own(&self.down_sum, &self.down_n, 0),
+                own(&self.up_sum, &self.up_n, 1),
+            ];
+            if g.iter().any(|v| v.is_finite()) {
+                memory.gains.insert(key.clone(), g);
+            }
         }
     }
 
@@ -45,6 +141,11 @@ impl PseudoCosts {
             self.down_sum[i] += per_unit;
             self.down_n[i] += 1;
         }
+    }
+
+    /// Whether position `i` has remembered gains in both directions.
+    pub fn remembered(&self, i: usize) -> bool {
+        self.prior[i].iter().all(|g| g.is_finite())
     }
 
     /// Observations of position `i` (the smaller of the two directions).
@@ -78,16 +179,17 @@ impl PseudoCosts {
     }
 
     fn estimate_with(&self, i: usize, f: f64, ad: f64, au: f64) -> (f64, f64) {
-        let d = if self.down_n[i] > 0 {
-            self.down_sum[i] / f64::from(self.down_n[i])
-        } else {
-            ad
+        let side = |sum: &[f64], n: &[u32], d: usize, avg: f64| {
+            if n[i] > 0 {
+                sum[i] / f64::from(n[i])
+            } else if self.prior[i][d].is_finite() {
+                self.prior[i][d]
+            } else {
+                avg
+            }
         };
-        let u = if self.up_n[i] > 0 {
-            self.up_sum[i] / f64::from(self.up_n[i])
-        } else {
-            au
-        };
+        let d = side(&self.down_sum, &self.down_n, 0, ad);
+        let u = side(&self.up_sum, &self.up_n, 1, au);
         (f * d, (1.0 - f) * u)
     }
 }
@@ -143,6 +245,57 @@ impl Inferences {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::milp::model::VarKind;
+
+    #[test]
+    fn memory_keys_rank_repeated_names() {
+        let mut p = MilpProblem::new("keys");
+        let a = p.add_binary("or[6]#0");
+        p.add_continuous("x", 0.0, 1.0);
+        let b = p.add_binary("or[6]#0");
+        let c = p.add_var("n", VarKind::Integer, 0.0, 3.0);
+        let keys = memory_keys(&p, &[a, b, c]);
+        assert_eq!(keys, ["or[6]#0@1", "or[6]#0@2", "n@1"]);
+    }
+
+    #[test]
+    fn memory_ranks_the_unobserved_and_keeps_the_own_averages() {
+        let keys: Vec<String> = ["a", "b", "c"].iter().map(|k| k.to_string()).collect();
+        let mut first = PseudoCosts::new(3);
+        // a: down gains 2 and 4 per unit (over distances 0.5 and 1: 1/0.5, 4/1), up none.
+        first.record(0, false, 0.5, 1.0);
+        first.record(0, false, 1.0, 4.0);
+        // b: up 6 per unit.
+        first.record(1, true, 0.5, 3.0);
+        let mut memory = BranchingMemory::new();
+        memory.gains.insert("stale".into(), [1.0, 1.0]);
+        first.remember(&mut memory, &keys);
+        // c had nothing and the stale key is gone.
+        assert_eq!(memory.len(), 2);
+        assert_eq!(memory.get("a").map(|g| g[0]), Some(3.0));
+        assert!(memory.get("a").is_some_and(|g| g[1].is_nan()));
+        assert_eq!(memory.get("b").map(|g| g[1]), Some(6.0));
+        assert_eq!(memory.get("stale"), None);
+
+        // The next solve: a is ranked by its remembered down gain 3 (f = 0.5: 1.5), its
+        // unseen up side and c by the averages of this solve's own observations.
+        let mut next = PseudoCosts::new(3);
+        next.recall(&memory, &keys);
+        next.record(2, true, 1.0, 10.0);
+        next.record(2, false, 1.0, 8.0);
+        assert_eq!(next.estimate(0, 0.5), (1.5, 5.0));
+        // b: down unseen -> average down 8; up remembered 6 -> (0.25 * 8, 0.75 * 6).
+        assert_eq!(next.estimate(1, 0.25), (2.0, 4.5));
+        // A remembered gain is not an observation.
+        assert_eq!(next.reliability(0), 0);
+        // Own observations win over the memory, and pass it on where there are none.
+        next.record(0, false, 1.0, 1.0);
+        assert_eq!(next.estimate(0, 0.5), (0.5, 5.0));
+        next.remember(&mut memory, &keys);
+        assert_eq!(memory.get("a").map(|g| g[0]), Some(1.0));
+        assert_eq!(memory.get("b").map(|g| g[1]), Some(6.0));
+        assert_eq!(memory.get("c"), Some([8.0, 10.0]));
+    }
 
     #[test]
     fn inference_averages_per_direction_with_the_mean_for_the_unseen() {

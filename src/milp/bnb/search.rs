@@ -6,7 +6,7 @@ use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
-use super::pseudocost::{Inferences, PseudoCosts};
+use super::pseudocost::{memory_keys, BranchingMemory, Inferences, PseudoCosts};
 use super::strong::ChildEval;
 use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus, IPM_MIN_ROWS, IPM_MIN_TIME};
 use crate::milp::cmp_f64;
@@ -68,10 +68,15 @@ impl Ord for Node {
 /// Solve a validated problem with validated settings: the search runs on the
 /// minimisation form ([`MilpProblem::normalized`]); the final point is evaluated on the
 /// original rows and bounds, and objective and bound are reported in the problem's sense.
-pub(super) fn solve(problem: &MilpProblem, s: &BnbSettings, start: Option<&[f64]>) -> MilpSolution {
+pub(super) fn solve(
+    problem: &MilpProblem,
+    s: &BnbSettings,
+    start: Option<&[f64]>,
+    memory: Option<&mut BranchingMemory>,
+) -> MilpSolution {
     let clock = Clock::start();
     let p = problem.normalized();
-    let mut sol = solve_min(&p, s, start, clock);
+    let mut sol = solve_min(&p, s, start, memory, clock);
     if let Some(x) = sol.x.as_mut() {
         for (xj, v) in x.iter_mut().zip(&p.vars) {
             if v.kind != VarKind::Continuous {
@@ -100,6 +105,7 @@ fn solve_min(
     p: &MilpProblem,
     s: &BnbSettings,
     start: Option<&[f64]>,
+    memory: Option<&mut BranchingMemory>,
     clock: Clock,
 ) -> MilpSolution {
     let p = if s.presolve_passes > 0 {
@@ -127,10 +133,18 @@ fn solve_min(
     }
     let mut search = Search::new(&p, s);
     search.clock = clock;
+    let keys = memory.as_ref().map(|m| {
+        let keys = memory_keys(&p, &search.ints);
+        search.pc.recall(m, &keys);
+        keys
+    });
     if let Some(x) = start {
         search.offer_start(x);
     }
     let mut sol = search.run();
+    if let (Some(m), Some(keys)) = (memory, keys) {
+        search.pc.remember(m, &keys);
+    }
     if sol.status == SolveStatus::Unbounded {
         // The relaxation is unbounded: the MILP is unbounded if it is feasible at all.
         let mut feas = p.clone();

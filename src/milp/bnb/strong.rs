@@ -8,6 +8,10 @@
 //! pruned (a candidate with one pruned child is taken at once: the node then has a single
 //! child), and the solved children keep their relaxation so it is not solved again.
 //!
+//! A candidate not yet observed in this solve whose pseudo-costs a previous solve left
+//! ([`crate::milp::BranchingMemory`]) is ranked by them; only [`REMEMBERED_STRONG`] of
+//! those are strong-branched per node.
+//!
 //! On a problem without objective every gain is zero and every pseudo-cost says nothing.
 //! There the candidates are ranked by their inference history instead (the integer
 //! bounds propagation tightened after branching on them, `pseudocost.rs`), and a
@@ -55,6 +59,14 @@ pub(super) struct Choice {
 }
 
 const EPS: f64 = 1e-6;
+/// Strong-branching evaluations per node of candidates whose only pseudo-costs are
+/// remembered from a previous solve ([`crate::milp::BranchingMemory`]): the best
+/// ranked of them is checked, the others are taken at their remembered gains. On
+/// `experiment paper --runs 10` (callgrind, one thread, against no memory): unlimited
+/// 0.94× the instructions, 2: 0.89×, 1: 0.86×, 0: 0.79×; over the 100 runs the
+/// tightened controller's solves stopped at the node limit 10, 13, 26 and 104 times
+/// (34 without memory).
+const REMEMBERED_STRONG: usize = 1;
 /// Gain used for a pruned child in the product score.
 const PRUNED_GAIN: f64 = 1e12;
 
@@ -76,8 +88,15 @@ impl Search<'_> {
         ranked.sort_by(|a, b| cmp_f64(b.2, a.2).then(a.0.cmp(&b.0)));
         let mut best: Option<(Choice, f64)> = None;
         let mut strong_left = self.s.strong_candidates;
+        let mut remembered_left = REMEMBERED_STRONG;
         for &(k, f, est) in &ranked {
-            if strong_left == 0 || self.pc.reliability(k) >= self.s.reliability {
+            // Unobserved here, but ranked by the gains a previous solve left.
+            let remembered =
+                !self.feasibility && self.pc.reliability(k) == 0 && self.pc.remembered(k);
+            if strong_left == 0
+                || self.pc.reliability(k) >= self.s.reliability
+                || (remembered && remembered_left == 0)
+            {
                 if best.as_ref().is_none_or(|b| est > b.1) {
                     let c = Choice {
                         pos: k,
@@ -90,6 +109,9 @@ impl Search<'_> {
                 continue;
             }
             strong_left -= 1;
+            if remembered {
+                remembered_left -= 1;
+            }
             let v = x[self.ints[k]];
             let down = self.eval_child(node, k, false, v);
             let up = self.eval_child(node, k, true, v);
