@@ -110,17 +110,7 @@ impl PseudoCosts {
     pub(super) fn remember(&self, memory: &mut BranchingMemory, keys: &[String]) {
         memory.gains.clear();
         for (k, key) in keys.iter().enumerate() {
-            let own = |sum: &[f64], n: &[u32], d: usize| {
-                if n[k] > 0 {
-                    sum[k] / f64::from(n[k])
-                } else {
-                    self.prior[k][d]
-                }
-            };
-            let g = [
-                own(&self.down_sum, &self.down_n, 0),
-                own(&self.up_sum, &self.up_n, 1),
-            ];
+            let g = self.known(k);
             if g.iter().any(|v| v.is_finite()) {
                 memory.gains.insert(key.clone(), g);
             }
@@ -179,18 +169,25 @@ impl PseudoCosts {
     }
 
     fn estimate_with(&self, i: usize, f: f64, ad: f64, au: f64) -> (f64, f64) {
-        let side = |sum: &[f64], n: &[u32], d: usize, avg: f64| {
+        let or_avg = |g: f64, avg: f64| if g.is_finite() { g } else { avg };
+        let [d, u] = self.known(i);
+        (f * or_avg(d, ad), (1.0 - f) * or_avg(u, au))
+    }
+
+    /// Per-unit (down, up) gains of position `i`: each direction's own average, else
+    /// its remembered gain, else NaN.
+    fn known(&self, i: usize) -> [f64; 2] {
+        let side = |sum: &[f64], n: &[u32], d: usize| {
             if n[i] > 0 {
                 sum[i] / f64::from(n[i])
-            } else if self.prior[i][d].is_finite() {
-                self.prior[i][d]
             } else {
-                avg
+                self.prior[i][d]
             }
         };
-        let d = side(&self.down_sum, &self.down_n, 0, ad);
-        let u = side(&self.up_sum, &self.up_n, 1, au);
-        (f * d, (1.0 - f) * u)
+        [
+            side(&self.down_sum, &self.down_n, 0),
+            side(&self.up_sum, &self.up_n, 1),
+        ]
     }
 }
 
