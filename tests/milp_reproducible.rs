@@ -52,9 +52,10 @@ fn paper_step_solves_are_pinned() {
     // refactorising and the back-off of node roundings (issue 10), which change the
     // pivots and the search.
     // and the closed loop's branching memory (issue 10), which changes the trajectory
-    // that steps 1-3 start from.
-    assert_eq!(h, 4511843314259892021);
-    assert_eq!(h_memory, 6794142161323851163);
+    // that steps 1-3 start from, and the remembered root basis (issue 10), which changes
+    // the pivots of the remembering solves and that trajectory.
+    assert_eq!(h, 6882684857452397346);
+    assert_eq!(h_memory, 15484701706959776979);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

@@ -1,8 +1,9 @@
 //! [`MpcController`]: one solve per control step, warm start, fallback.
 //!
 //! Each solve starts from the previous plan shifted by one step (the warm start) and
-//! from the pseudo-costs the previous solve learned (its [`BranchingMemory`], which
-//! ranks the branching candidates; `src/milp/bnb.rs`, "Branching memory").
+//! from what the previous solve learned (its [`BranchingMemory`]: the pseudo-costs,
+//! which rank the branching candidates, and the root basis, which starts the root
+//! relaxation; `src/milp/bnb.rs`, "Branching memory").
 
 use super::problem::{
     build_recovery_problem, build_relaxed_problem, build_step_problem, MpcProblem,
@@ -161,14 +162,15 @@ impl<'a> MpcController<'a> {
         self.plan = plan;
     }
 
-    /// The pseudo-costs the last solve learned, which rank the branching of the next
+    /// The pseudo-costs and root basis the last solve learned, which rank the branching
+    /// of the next and start its root relaxation
     /// ([`BranchAndBound::solve_remembering`]).
     pub fn branching_memory(&self) -> &BranchingMemory {
         &self.memory
     }
 
-    /// Continue from pseudo-costs learned elsewhere (with [`MpcController::resume`],
-    /// when the outcome of a step is shared between runs).
+    /// Continue from pseudo-costs and a root basis learned elsewhere (with
+    /// [`MpcController::resume`], when the outcome of a step is shared between runs).
     pub fn set_branching_memory(&mut self, memory: BranchingMemory) {
         self.memory = memory;
     }

@@ -19,55 +19,7 @@
 //! inference branching, Achterberg 2007, section 5.3): on a problem without objective
 //! every gain is zero, and the branching ranks by inferences instead.
 
-use crate::milp::model::MilpProblem;
-use std::collections::BTreeMap;
-
-/// Per-unit (down, up) gains learned by earlier solves, by variable key: see
-/// [`crate::milp::BranchAndBound::solve_remembering`].
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BranchingMemory {
-    gains: BTreeMap<String, [f64; 2]>,
-}
-
-impl BranchingMemory {
-    /// Nothing remembered.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Number of variables remembered.
-    pub fn len(&self) -> usize {
-        self.gains.len()
-    }
-
-    /// Whether nothing is remembered.
-    pub fn is_empty(&self) -> bool {
-        self.gains.is_empty()
-    }
-
-    /// The remembered per-unit (down, up) gains of the variable with key `key` (NaN for
-    /// a direction never observed).
-    pub fn get(&self, key: &str) -> Option<[f64; 2]> {
-        self.gains.get(key).copied()
-    }
-}
-
-/// The memory key of each integer variable of `p` (positions as `ints`): its name and
-/// its rank among the integer variables of that name (`"or[6]#0@2"` for the second
-/// `or[6]#0`), so that the same encoder gives the same key to the same disjunct at the
-/// same absolute step in consecutive MPC problems. A key that names another variable
-/// in the next problem costs only a worse ranking, never a wrong answer.
-pub(super) fn memory_keys(p: &MilpProblem, ints: &[usize]) -> Vec<String> {
-    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
-    ints.iter()
-        .map(|&j| {
-            let name = p.vars[j].name.as_str();
-            let rank = seen.entry(name).or_insert(0);
-            *rank += 1;
-            format!("{name}@{rank}")
-        })
-        .collect()
-}
+use super::memory::BranchingMemory;
 
 /// Pseudo-cost statistics, indexed by integer-variable position.
 #[derive(Clone, Debug)]
@@ -242,18 +194,6 @@ impl Inferences {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::milp::model::VarKind;
-
-    #[test]
-    fn memory_keys_rank_repeated_names() {
-        let mut p = MilpProblem::new("keys");
-        let a = p.add_binary("or[6]#0");
-        p.add_continuous("x", 0.0, 1.0);
-        let b = p.add_binary("or[6]#0");
-        let c = p.add_var("n", VarKind::Integer, 0.0, 3.0);
-        let keys = memory_keys(&p, &[a, b, c]);
-        assert_eq!(keys, ["or[6]#0@1", "or[6]#0@2", "n@1"]);
-    }
 
     #[test]
     fn memory_ranks_the_unobserved_and_keeps_the_own_averages() {

@@ -6,7 +6,8 @@ use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
-use super::pseudocost::{memory_keys, BranchingMemory, Inferences, PseudoCosts};
+use super::memory::{basis_keys, memory_keys, BranchingMemory};
+use super::pseudocost::{Inferences, PseudoCosts};
 use super::strong::ChildEval;
 use super::{BnbSettings, LpEngine, MilpSolution, SolveStatus, IPM_MIN_ROWS, IPM_MIN_TIME};
 use crate::milp::cmp_f64;
@@ -141,9 +142,20 @@ fn solve_min(
     if let Some(x) = start {
         search.offer_start(x);
     }
+    // The root LP starts from the root basis the previous solve left.
+    let columns = memory.as_ref().map(|m| {
+        let columns = basis_keys(&p);
+        if let (Some(sx), Some(b)) = (search.simplex.as_mut(), m.recall_basis(&p, &columns)) {
+            sx.set_basis(&b);
+        }
+        columns
+    });
     let mut sol = search.run();
-    if let (Some(m), Some(keys)) = (memory, keys) {
+    if let (Some(m), Some(keys), Some(columns)) = (memory, keys, columns) {
         search.pc.remember(m, &keys);
+        if let Some(b) = search.root_basis.take() {
+            m.remember_basis(&b, &columns);
+        }
     }
     if sol.status == SolveStatus::Unbounded {
         // The relaxation is unbounded: the MILP is unbounded if it is feasible at all.
@@ -272,6 +284,8 @@ pub(super) struct Search<'a> {
     pub(super) simplex_failures: usize,
     /// Simplex pivots so far.
     pub(super) simplex_iterations: usize,
+    /// The basis of the root relaxation's optimum (for the branching memory).
+    root_basis: Option<super::super::simplex::Basis>,
     /// A relaxation was stopped by the time limit.
     pub(super) timed_out: bool,
     /// Basis of the relaxation of the node being processed (for its children).
@@ -336,6 +350,7 @@ impl<'a> Search<'a> {
             current_box: None,
             last_box: None,
             colrows: ColumnRows::new(p),
+            root_basis: None,
             ints,
         }
     }
@@ -658,6 +673,9 @@ impl<'a> Search<'a> {
         let warm = node.warm.take();
         self.restore(&warm);
         let out = self.lp(&lo, &hi);
+        if node.depth == 0 && matches!(out, LpOutcome::Optimal { .. }) {
+            self.root_basis = self.simplex.as_ref().map(|sx| sx.basis());
+        }
         self.current_warm = self.snapshot();
         let (x, bound) = match out {
             LpOutcome::Stopped => {
