@@ -44,7 +44,8 @@
 //! * the dual objective grows monotonically, so a node whose objective passes the
 //!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`] (not while costs are
 //!   perturbed or shifted: that objective bounds the perturbed problem only);
-//! * a [`Deadline`] is checked at every pivot ([`SimplexOutcome::TimeLimit`]).
+//! * a [`Deadline`] is checked at every pivot ([`SimplexOutcome::TimeLimit`]), and so
+//!   is a caller's pivot cap ([`SimplexOutcome::Capped`]).
 //!
 //! Quadratic objectives are not handled here (the branch and bound uses Clarabel for
 //! them).
@@ -154,6 +155,9 @@ pub enum SimplexOutcome {
     Unbounded,
     /// The deadline passed before the solve concluded.
     TimeLimit,
+    /// The caller's pivot cap ([`DualSimplex::set_pivot_cap`]) stopped the solve
+    /// before it concluded: nothing is known about the relaxation.
+    Capped,
     /// Could not conclude (iteration limit, numerical trouble, optimum beyond the
     /// artificial bounds).
     Failed,
@@ -172,6 +176,8 @@ pub(super) enum RunEnd {
     Artificial,
     /// The deadline passed.
     TimeLimit,
+    /// The caller's pivot cap was reached.
+    Capped,
     /// Iteration limit or numerical trouble.
     Failed,
 }
@@ -206,6 +212,8 @@ pub struct DualSimplex {
     scratch: dual::Scratch,
     settings: SimplexSettings,
     deadline: Option<Deadline>,
+    /// Pivot cap of the next solves ([`DualSimplex::set_pivot_cap`]).
+    pivot_cap: Option<usize>,
     artificial_bound: f64,
     /// Columns whose cost a degenerate run perturbed, with their real costs (empty
     /// outside a run: every exit of the loop restores them).
@@ -293,6 +301,7 @@ impl DualSimplex {
             scratch: dual::Scratch::default(),
             settings,
             deadline: None,
+            pivot_cap: None,
             artificial_bound: ARTIFICIAL,
             perturbed: Vec::new(),
             perturb_after: dual::PERTURB_AFTER,
@@ -307,6 +316,12 @@ impl DualSimplex {
     /// Stop every later solve with [`SimplexOutcome::TimeLimit`] once `deadline` passes.
     pub fn set_deadline(&mut self, deadline: Option<Deadline>) {
         self.deadline = deadline;
+    }
+
+    /// Stop every later solve with [`SimplexOutcome::Capped`] once it has made `cap`
+    /// pivots (`None`: only [`SimplexSettings::max_iter`], a failure, limits them).
+    pub fn set_pivot_cap(&mut self, cap: Option<usize>) {
+        self.pivot_cap = cap;
     }
 
     /// Replace the structural costs by `c` (one entry per column; missing entries are 0)
@@ -545,6 +560,7 @@ impl DualSimplex {
             RunEnd::Infeasible => SimplexOutcome::Infeasible,
             RunEnd::TimeLimit => SimplexOutcome::TimeLimit,
             RunEnd::Failed => SimplexOutcome::Failed,
+            RunEnd::Capped => SimplexOutcome::Capped,
             RunEnd::Artificial => self.classify(),
         }
     }
@@ -568,6 +584,7 @@ impl DualSimplex {
             RunEnd::Optimal => {}
             RunEnd::Infeasible => return SimplexOutcome::Infeasible,
             RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+            RunEnd::Capped => return SimplexOutcome::Capped,
             _ => return SimplexOutcome::Failed,
         }
         let mut ray = self.clone();
@@ -596,6 +613,7 @@ impl DualSimplex {
                 }
             }
             RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+            RunEnd::Capped => return SimplexOutcome::Capped,
             _ => return SimplexOutcome::Failed,
         }
         // Feasible and bounded: the optimum is a vertex beyond the artificial box.
@@ -609,6 +627,7 @@ impl DualSimplex {
                 }
                 RunEnd::Artificial => continue,
                 RunEnd::TimeLimit => return SimplexOutcome::TimeLimit,
+                RunEnd::Capped => return SimplexOutcome::Capped,
                 _ => return SimplexOutcome::Failed,
             }
         }

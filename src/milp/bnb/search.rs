@@ -431,6 +431,9 @@ impl<'a> Search<'a> {
                     self.timed_out = true;
                     return LpOutcome::Stopped;
                 }
+                // Stopped by the caller's pivot cap (strong branching): nothing known,
+                // and no failure of the simplex.
+                SimplexOutcome::Capped => return LpOutcome::Failed,
                 SimplexOutcome::Failed => {
                     self.simplex_failures += 1;
                     let slack = sx.slack_basis();

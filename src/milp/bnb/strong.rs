@@ -21,7 +21,8 @@
 //! suite's 44 feasibility instances this solved door-puzzle2-t20/t30-feas, which
 //! stopped at a 10 s limit (Gurobi 0.15 s), and moved the geometric mean from 2.10× to
 //! 1.90–2.06× Gurobi's time, and the plunge rule from 2.65× to 2.27× in a slower hour
-//! (docs/milp.md).
+//! (docs/milp.md). There a strong-branching LP also stops after a number of pivots
+//! proportional to the rows ([`STRONG_PIVOTS_PER_ROWS`]).
 
 use super::super::conic::LpOutcome;
 use super::super::simplex::WarmStart;
@@ -67,6 +68,23 @@ const EPS: f64 = 1e-6;
 /// tightened controller's solves stopped at the node limit 10, 13, 26 and 104 times
 /// (34 without memory).
 const REMEMBERED_STRONG: usize = 1;
+/// On a problem without objective a strong-branching LP stops after
+/// `rows / STRONG_PIVOTS_PER_ROWS` pivots, at least [`STRONG_PIVOTS_MIN`]; the child
+/// then counts as not evaluated (it keeps its inference score, which does not need the
+/// LP: what the LP adds there is only the pruning of an infeasible child and the
+/// relaxation kept for it). The full STL suite's 44 feasibility instances (variants
+/// alternating per instance, 2026-12-22, each time over Gurobi's times of one earlier
+/// run, so that only the ratios between variants count): geometric mean 1.19 without
+/// the cap, 1.13 at rows/4, 1.11 at rows/6, 1.12 at rows/8 (a second run, without and
+/// with rows/6: 1.07 and 1.00, 0.93×); door-puzzle1-t30 38 → 18 (the same 16 nodes, a
+/// third of the pivots), door-puzzle2-t30 4936 → 82 nodes, door-puzzle2-t25 667 → 43.
+/// In `scripts/bench-stl-suite` afterwards: 1.67× Gurobi (docs/milp.md). Fixed caps were erratic on the door puzzles (100 pivots:
+/// door-puzzle2-t25 at the 10 s limit with 37,706 nodes). On problems with an objective
+/// the gain bounds the score, and a capped LP's bound is weaker: there a cap cost
+/// instructions (docs/milp.md, "Paper experiment, 2026-12-22").
+const STRONG_PIVOTS_PER_ROWS: usize = 6;
+/// See [`STRONG_PIVOTS_PER_ROWS`].
+const STRONG_PIVOTS_MIN: usize = 50;
 /// Gain used for a pruned child in the product score.
 const PRUNED_GAIN: f64 = 1e12;
 
@@ -178,7 +196,16 @@ impl Search<'_> {
         let dist = if up { 1.0 - f } else { f };
         let parent = self.current_warm.clone();
         self.restore(&parent);
+        let cap = self
+            .feasibility
+            .then(|| (self.p.rows.len() / STRONG_PIVOTS_PER_ROWS).max(STRONG_PIVOTS_MIN));
+        if let Some(sx) = self.simplex.as_mut() {
+            sx.set_pivot_cap(cap);
+        }
         let out = self.lp(&lo, &hi);
+        if let Some(sx) = self.simplex.as_mut() {
+            sx.set_pivot_cap(None);
+        }
         let warm = self.snapshot_since(&parent);
         match out {
             LpOutcome::Infeasible => ChildEval::Pruned,

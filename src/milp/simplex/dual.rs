@@ -521,6 +521,9 @@ impl DualSimplex {
             if self.iterations >= self.settings.max_iter {
                 return RunEnd::Failed;
             }
+            if self.pivot_cap.is_some_and(|c| self.iterations >= c) {
+                return RunEnd::Capped;
+            }
             if self.deadline.is_some_and(|d| d.expired()) {
                 return RunEnd::TimeLimit;
             }

@@ -515,3 +515,37 @@ fn set_basis_of_the_wrong_shape_is_a_bug_not_ignored() {
 fn set_basis_with_a_repeated_column_is_a_bug_not_ignored() {
     set_edited(|b| b.head = vec![2, 2]);
 }
+
+#[test]
+fn a_pivot_cap_stops_the_solve_and_lifting_it_concludes() {
+    // The textbook LP needs two pivots from the all-logical basis (x and y enter, the
+    // logicals of both rows leave): a cap of one stops it, a cap of two does not.
+    let p = textbook_lp();
+    let (lo, hi) = bounds(&p);
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    s.set_pivot_cap(Some(1));
+    assert_eq!(s.solve(&lo, &hi, f64::INFINITY), SimplexOutcome::Capped);
+    assert_eq!(s.iterations, 1);
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    s.set_pivot_cap(Some(2));
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { objective, .. } => assert!((objective + 2.8).abs() < 1e-8),
+        o => panic!("{o:?}"),
+    }
+    assert_eq!(s.iterations, 2);
+    // Lifted, a capped solver goes on from where it stopped to the same optimum.
+    let mut s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    s.set_pivot_cap(Some(1));
+    assert_eq!(s.solve(&lo, &hi, f64::INFINITY), SimplexOutcome::Capped);
+    s.set_pivot_cap(None);
+    match s.solve(&lo, &hi, f64::INFINITY) {
+        SimplexOutcome::Optimal { x, objective } => {
+            assert!(
+                (x[0] - 1.6).abs() < 1e-8 && (x[1] - 1.2).abs() < 1e-8,
+                "{x:?}"
+            );
+            assert!((objective + 2.8).abs() < 1e-8);
+        }
+        o => panic!("{o:?}"),
+    }
+}
