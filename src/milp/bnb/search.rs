@@ -5,7 +5,7 @@ use super::super::conic::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
 use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
-use super::super::simplex::{DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
+use super::super::simplex::{Basis, DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::memory::{basis_keys, memory_keys, BranchingMemory};
 use super::pseudocost::{Inferences, PseudoCosts};
 use super::strong::ChildEval;
@@ -285,7 +285,7 @@ pub(super) struct Search<'a> {
     /// Simplex pivots so far.
     pub(super) simplex_iterations: usize,
     /// The basis of the root relaxation's optimum (for the branching memory).
-    root_basis: Option<super::super::simplex::Basis>,
+    root_basis: Option<Basis>,
     /// A relaxation was stopped by the time limit.
     pub(super) timed_out: bool,
     /// Basis of the relaxation of the node being processed (for its children).

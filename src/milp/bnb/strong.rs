@@ -78,10 +78,11 @@ const REMEMBERED_STRONG: usize = 1;
 /// the cap, 1.13 at rows/4, 1.11 at rows/6, 1.12 at rows/8 (a second run, without and
 /// with rows/6: 1.07 and 1.00, 0.93×); door-puzzle1-t30 38 → 18 (the same 16 nodes, a
 /// third of the pivots), door-puzzle2-t30 4936 → 82 nodes, door-puzzle2-t25 667 → 43.
-/// In `scripts/bench-stl-suite` afterwards: 1.67× Gurobi (docs/milp.md). Fixed caps were erratic on the door puzzles (100 pivots:
-/// door-puzzle2-t25 at the 10 s limit with 37,706 nodes). On problems with an objective
-/// the gain bounds the score, and a capped LP's bound is weaker: there a cap cost
-/// instructions (docs/milp.md, "Paper experiment, 2026-12-22").
+/// In `scripts/bench-stl-suite` afterwards: 1.67× Gurobi (docs/milp.md). Fixed caps
+/// were erratic on the door puzzles (100 pivots: door-puzzle2-t25 at the 10 s limit
+/// with 37,706 nodes). On problems with an objective the gain bounds the score, and a
+/// capped LP's bound is weaker: there a cap cost instructions (docs/milp.md, "Paper
+/// experiment, 2026-12-22").
 const STRONG_PIVOTS_PER_ROWS: usize = 6;
 /// See [`STRONG_PIVOTS_PER_ROWS`].
 const STRONG_PIVOTS_MIN: usize = 50;
