@@ -7,6 +7,14 @@
 //! A row whose minimum activity exceeds `u` (or maximum is below `l`) proves the box
 //! empty. Continuous bounds are tightened only in the working copy (they help chains of
 //! implications) and only by significant steps, so the number of passes stays small.
+//!
+//! A row whose slack on each side is at least the widest range `|a_j| (hi_j − lo_j)` of
+//! one of its terms implies no bound beyond the present ones, and is passed over after
+//! its activity (`Activity::slack`; big-M rows of undecided disjuncts mostly are). This
+//! is exact, so every search is the same as without it; measured 2026-12-24 on the STL
+//! suite's 44 feasibility instances (same nodes and pivots on every one, best of 3,
+//! alternating): 0.965× the geometric-mean time, and on `experiment paper --runs 100`
+//! 0.97× the wall time (docs/milp.md).
 
 use super::model::{is_inf, MilpProblem, VarKind, FEAS_TOL};
 
@@ -33,6 +41,30 @@ struct Activity {
     max: f64,
     min_inf: usize,
     max_inf: usize,
+    /// Largest `max − min` of one term (`|a_j| (hi_j − lo_j)`; infinite when a term
+    /// has an infinite side).
+    range: f64,
+    /// Largest `|a_j lo_j|`, `|a_j hi_j|` of one finite term.
+    size: f64,
+}
+
+impl Activity {
+    /// Whether no bound of the row's variables can move: on each side the row has
+    /// at least [`Activity::range`] of slack (plus a margin far above the rounding of
+    /// the residuals), or two or more infinite contributions (no residual is finite).
+    /// Each implied bound is then beyond the variable's own bound, so the per-variable
+    /// pass of [`propagate_row`] would change nothing; skipping it is exact.
+    fn slack(&self, (lower, upper): (f64, f64)) -> bool {
+        let margin =
+            |side: f64, act: f64| self.range + 1e-12 * (1.0 + side.abs() + act.abs() + self.size);
+        let upper_idle = is_inf(upper)
+            || self.min_inf >= 2
+            || (self.min_inf == 0 && upper - self.min >= margin(upper, self.min));
+        let lower_idle = is_inf(lower)
+            || self.max_inf >= 2
+            || (self.max_inf == 0 && self.max - lower >= margin(lower, self.max));
+        upper_idle && lower_idle
+    }
 }
 
 fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
@@ -41,6 +73,8 @@ fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
         max: 0.0,
         min_inf: 0,
         max_inf: 0,
+        range: 0.0,
+        size: 0.0,
     };
     for &(j, a) in coeffs {
         let (mn, mx) = if a > 0.0 {
@@ -48,15 +82,22 @@ fn activity(coeffs: &[(usize, f64)], lo: &[f64], hi: &[f64]) -> Activity {
         } else {
             (a * hi[j], a * lo[j])
         };
-        if huge(mn) {
+        let (mn_inf, mx_inf) = (huge(mn), huge(mx));
+        if mn_inf {
             act.min_inf += 1;
         } else {
             act.min += mn;
         }
-        if huge(mx) {
+        if mx_inf {
             act.max_inf += 1;
         } else {
             act.max += mx;
+        }
+        if mn_inf || mx_inf {
+            act.range = f64::INFINITY;
+        } else {
+            act.range = act.range.max(mx - mn);
+            act.size = act.size.max(mn.abs()).max(mx.abs());
         }
     }
     act
@@ -120,6 +161,31 @@ fn propagate_row(
     if has_l && act.max_inf == 0 && act.max < lower - infeas_slack(lower) {
         return None;
     }
+    if act.slack((lower, upper)) {
+        return Some(false);
+    }
+    tighten_terms(
+        problem,
+        coeffs,
+        (lower, upper),
+        &act,
+        (lo, hi),
+        min_step,
+        touched,
+    )
+}
+
+/// The per-variable pass of [`propagate_row`] over activity `act`.
+fn tighten_terms(
+    problem: &MilpProblem,
+    coeffs: &[(usize, f64)],
+    (lower, upper): (f64, f64),
+    act: &Activity,
+    (lo, hi): (&mut [f64], &mut [f64]),
+    min_step: f64,
+    touched: &mut Vec<usize>,
+) -> Option<bool> {
+    let (has_l, has_u) = (!is_inf(lower), !is_inf(upper));
     let mut changed = false;
     for &(j, a) in coeffs {
         if a == 0.0 {
@@ -323,4 +389,120 @@ pub fn propagate_from(
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// One row over variables 0..k of `p` with box `(lo, hi)`: (whether
+    /// [`Activity::slack`] holds, what the per-variable pass returns, the box after it).
+    fn run_row(
+        p: &MilpProblem,
+        r: usize,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> (bool, Option<bool>, Vec<f64>, Vec<f64>) {
+        let row = &p.rows[r];
+        let act = activity(&row.coeffs, lo, hi);
+        let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
+        let mut touched = Vec::new();
+        let out = tighten_terms(
+            p,
+            &row.coeffs,
+            (row.lower, row.upper),
+            &act,
+            (&mut l, &mut h),
+            0.0,
+            &mut touched,
+        );
+        (act.slack((row.lower, row.upper)), out, l, h)
+    }
+
+    fn two_vars(upper: f64) -> MilpProblem {
+        let mut p = MilpProblem::new("t");
+        let x = p.add_var("x", VarKind::Continuous, 0.0, 3.0);
+        let y = p.add_var("y", VarKind::Continuous, 0.0, 3.0);
+        p.add_row("r", vec![(x, 1.0), (y, 1.0)], f64::NEG_INFINITY, upper);
+        p
+    }
+
+    #[test]
+    fn a_row_with_more_slack_than_any_term_range_is_idle() {
+        // x + y <= u, x, y in [0, 3]: min activity 0, largest term range 3.
+        let (lo, hi) = ([0.0, 0.0], [3.0, 3.0]);
+        for u in [10.0, 4.0, 3.0 + 1e-6] {
+            let (idle, out, _, h) = run_row(&two_vars(u), 0, &lo, &hi);
+            assert!(idle, "u = {u}");
+            assert_eq!((out, h), (Some(false), vec![3.0, 3.0]), "u = {u}");
+        }
+        // u = 2.5 < 3: y <= 2.5 - 0 tightens both.
+        let (idle, out, _, h) = run_row(&two_vars(2.5), 0, &lo, &hi);
+        assert!(!idle);
+        assert_eq!((out, h), (Some(true), vec![2.5, 2.5]));
+        // An infinite upper bound on y: y <= u - 0 is always news, whatever the slack.
+        let (idle, out, _, h) = run_row(&two_vars(100.0), 0, &lo, &[3.0, f64::INFINITY]);
+        assert!(!idle);
+        assert_eq!((out, h), (Some(true), vec![3.0, 100.0]));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// Whenever the row counts as idle, the full per-variable pass (with the
+        /// smallest step, 0, for continuous bounds) changes no bound.
+        #[test]
+        fn an_idle_row_tightens_nothing(
+            terms in proptest::collection::vec(
+                (-8i32..=8, 0u8..4, -6i32..=6, 0i32..=6, any::<bool>()), 1..5),
+            lower in proptest::option::of(-40i32..=40),
+            width in proptest::option::of(0i32..=60),
+            scale in prop_oneof![Just(1.0), Just(1e-3), Just(1e6)],
+        ) {
+            let mut p = MilpProblem::new("t");
+            let (mut lo, mut hi, mut coeffs) = (Vec::new(), Vec::new(), Vec::new());
+            for (k, &(a, inf, l, w, int)) in terms.iter().enumerate() {
+                let a = if a == 0 { 1.0 } else { f64::from(a) * 0.37 };
+                let (l, h) = (f64::from(l), f64::from(l + w));
+                // inf: 0 finite, 1 no lower bound, 2 no upper bound, 3 neither.
+                let l = if inf & 1 == 1 { f64::NEG_INFINITY } else { l };
+                let h = if inf & 2 == 2 { f64::INFINITY } else { h };
+                let kind = if int { VarKind::Integer } else { VarKind::Continuous };
+                let (l, h) = if int { (l, h) } else { (l * scale, h * scale) };
+                let j = p.add_var(format!("x{k}"), kind, l, h);
+                lo.push(l);
+                hi.push(h);
+                coeffs.push((j, a));
+            }
+            let lower = lower.map_or(f64::NEG_INFINITY, |v| f64::from(v) * scale);
+            let upper = width.map_or(f64::INFINITY, |w| {
+                if lower.is_finite() { lower + f64::from(w) * scale } else { f64::from(w) * scale }
+            });
+            p.add_row("r", coeffs, lower, upper);
+            let (idle, out, l, h) = run_row(&p, 0, &lo, &hi);
+            if idle && out.is_some() {
+                prop_assert_eq!(out, Some(false));
+                prop_assert_eq!(&l, &lo);
+                prop_assert_eq!(&h, &hi);
+            }
+        }
+    }
+
+    /// The property above is not vacuous: a sample of such rows has idle ones, and
+    /// rows that the slack test passes to the full pass, which does tighten.
+    #[test]
+    fn idle_and_busy_rows_both_occur() {
+        let mut idle = 0;
+        let mut busy = 0;
+        for u in 0..40 {
+            let (i, out, _, _) =
+                run_row(&two_vars(f64::from(u) * 0.25), 0, &[0.0, 0.0], &[3.0, 3.0]);
+            if i {
+                idle += 1;
+            } else if out == Some(true) {
+                busy += 1;
+            }
+        }
+        assert!(idle >= 20 && busy >= 10, "idle {idle}, busy {busy}");
+    }
 }
