@@ -1,4 +1,5 @@
-//! Probing on the binaries after the root node (src/milp/presolve.rs, item 4):
+//! Probing on the binaries at the root, after its heuristics and before its strong
+//! branching (src/milp/presolve.rs, item 4):
 //! infeasibility that row propagation alone does not see, proven without branching.
 
 mod milp_support;
@@ -77,11 +78,24 @@ fn suite_infeasible_instances_at_the_root() {
             .into_iter()
             .find(|i| i.name() == name)
             .unwrap();
-        let s = solve(
-            &first_step_of(&inst.scenario_json()),
-            BnbSettings::default(),
-        );
+        let p = first_step_of(&inst.scenario_json());
+        let s = solve(&p, BnbSettings::default());
         assert_eq!(s.status, SolveStatus::Infeasible, "{name}");
         assert!(s.nodes <= 1, "{name}: {s:?}");
+        // Probing runs after the root's heuristics and before its strong branching:
+        // the proof takes the same LPs whether strong branching is on or off.
+        let no_strong = solve(
+            &p,
+            BnbSettings {
+                strong_candidates: 0,
+                ..BnbSettings::default()
+            },
+        );
+        assert_eq!(no_strong.status, SolveStatus::Infeasible, "{name}");
+        assert_eq!(
+            (s.lp_count, s.simplex_iterations),
+            (no_strong.lp_count, no_strong.simplex_iterations),
+            "{name}"
+        );
     }
 }

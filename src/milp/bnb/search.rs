@@ -286,6 +286,8 @@ pub(super) struct Search<'a> {
     pub(super) simplex_iterations: usize,
     /// The basis of the root relaxation's optimum (for the branching memory).
     root_basis: Option<Basis>,
+    /// Probing for infeasibility has run (once, at the root).
+    probed: bool,
     /// A relaxation was stopped by the time limit.
     pub(super) timed_out: bool,
     /// Basis of the relaxation of the node being processed (for its children).
@@ -351,6 +353,7 @@ impl<'a> Search<'a> {
             last_box: None,
             colrows: ColumnRows::new(p),
             root_basis: None,
+            probed: false,
             ints,
         }
     }
@@ -590,7 +593,10 @@ impl<'a> Search<'a> {
     /// After a root that left the search open without an incumbent: whether probing
     /// the binaries (src/milp/presolve.rs, item 4) proves the problem infeasible.
     /// Only with the presolve on (`presolve_passes > 0`).
-    fn probing_refutes_open_root(&self) -> bool {
+    fn probing_refutes_open_root(&mut self) -> bool {
+        if std::mem::replace(&mut self.probed, true) {
+            return false;
+        }
         self.incumbent.is_none()
             && !self.timed_out
             && self.s.presolve_passes > 0
@@ -786,6 +792,11 @@ impl<'a> Search<'a> {
             if bound >= self.cutoff() {
                 return Vec::new();
             }
+        }
+        // Probing before the root's strong branching, which it can spare an infeasible
+        // problem; it only reads, so a feasible problem's search is unchanged.
+        if node.depth == 0 && self.probing_refutes_open_root() {
+            return Vec::new();
         }
         node.bound = bound;
         if self.timed_out {
