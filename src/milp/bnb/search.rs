@@ -590,8 +590,10 @@ impl<'a> Search<'a> {
         self.finish(status)
     }
 
-    /// After a root that left the search open without an incumbent: whether probing
-    /// the binaries (src/milp/presolve.rs, item 4) proves the problem infeasible.
+    /// At the root, when its heuristics left no incumbent: whether probing the
+    /// binaries (src/milp/presolve.rs, item 4) proves the problem infeasible. Runs at
+    /// most once: from `after_lp` before the root's strong branching, or, when the
+    /// root's relaxation failed and it was branched blindly, from `run` after it.
     /// Only with the presolve on (`presolve_passes > 0`).
     fn probing_refutes_open_root(&mut self) -> bool {
         if std::mem::replace(&mut self.probed, true) {
