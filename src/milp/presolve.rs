@@ -29,8 +29,8 @@
 //!    Each binary still free is fixed to 0 and to 1 in turn and the rows propagated
 //!    from it (the worklist of [`propagate_from`]); a side whose propagation empties
 //!    the box is impossible, so the binary takes the other value, and the next
-//!    binaries are probed in the narrowed box. When both sides of a binary are impossible the problem is
-//!    infeasible. This is how the suite's infeasible STL problems (T = 14: the targets
+//!    binaries are probed in the narrowed box. When both sides of a binary are
+//!    impossible the problem is infeasible. This is how the suite's infeasible STL problems (T = 14: the targets
 //!    cannot all be reached) are proven at the root instead of after 7–765 nodes. Only
 //!    that verdict is used: the fixings found on the way are dropped, so a feasible
 //!    problem is solved exactly as without probing. (Applying them measured mixed on
