@@ -30,13 +30,14 @@
 //!    from it (the worklist of [`propagate_from`]); a side whose propagation empties
 //!    the box is impossible, so the binary takes the other value, and the next
 //!    binaries are probed in the narrowed box. When both sides of a binary are
-//!    impossible the problem is infeasible. This is how the suite's infeasible STL problems (T = 14: the targets
-//!    cannot all be reached) are proven at the root instead of after 7–765 nodes. Only
-//!    that verdict is used: the fixings found on the way are dropped, so a feasible
-//!    problem is solved exactly as without probing. (Applying them measured mixed on
-//!    the suite, 134 → 176 nodes on multi-target-t15-l1, and would change every closed
-//!    loop of the paper.) At most three rounds over the binaries, skipped above
-//!    [`PROBE_WORK`] and stopped by the time limit.
+//!    impossible the problem is infeasible. This is how the suite's infeasible STL
+//!    problems (T = 14: the targets cannot all be reached) are proven at the root
+//!    instead of after 7–765 nodes. Only that verdict is used: the fixings found on
+//!    the way are dropped, so a feasible problem is solved exactly as without
+//!    probing. (Applying them measured mixed on the suite, 134 → 176 nodes on
+//!    multi-target-t15-l1, and would change every closed loop of the paper.) At most
+//!    three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped by the
+//!    time limit.
 //!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
