@@ -1,6 +1,7 @@
-//! Probing on the binaries at the root, after its heuristics and before its strong
-//! branching (src/milp/presolve.rs, item 4):
-//! infeasibility that row propagation alone does not see, proven without branching.
+//! Probing on the binaries: in the presolve on problems with an objective
+//! (src/milp/presolve.rs, item 5), at the root after its heuristics and before its
+//! strong branching on problems without (item 4): infeasibility that row propagation
+//! alone does not see, proven without branching.
 
 mod milp_support;
 #[allow(dead_code)]
@@ -36,7 +37,14 @@ fn two_dead_ends() -> MilpProblem {
 #[test]
 fn probing_proves_two_dead_ends_infeasible_at_the_root() {
     let p = two_dead_ends();
+    // With an objective, probing's hull runs in the presolve (item 5): no node.
     let probed = solve(&p, BnbSettings::default());
+    assert_eq!(probed.status, SolveStatus::Infeasible);
+    assert_eq!(probed.nodes, 0, "{probed:?}");
+    // Without one, the probing after the root's heuristics (item 4): the root only.
+    let mut feasibility = p.clone();
+    feasibility.objective.clear();
+    let probed = solve(&feasibility, BnbSettings::default());
     assert_eq!(probed.status, SolveStatus::Infeasible);
     assert_eq!(probed.nodes, 1, "{probed:?}");
     // Without the presolve (probing included) the branch and bound agrees (here strong

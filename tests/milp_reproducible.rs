@@ -53,9 +53,11 @@ fn paper_step_solves_are_pinned() {
     // pivots and the search.
     // and the closed loop's branching memory (issue 10), which changes the trajectory
     // that steps 1-3 start from, and the remembered root basis (issue 10), which changes
-    // the pivots of the remembering solves and that trajectory.
-    assert_eq!(h, 6882684857452397346);
-    assert_eq!(h_memory, 15484701706959776979);
+    // the pivots of the remembering solves and that trajectory, and probing's hull in
+    // the presolve of problems with an objective (issue 10), which changes the bounds
+    // and big-M coefficients the search starts from.
+    assert_eq!(h, 3570949841961180441);
+    assert_eq!(h_memory, 9519203880208001974);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

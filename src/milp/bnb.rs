@@ -8,9 +8,11 @@
 //!
 //! Pipeline of one solve:
 //! 1. normalise (merge duplicate coefficients) and presolve at the root
-//!    (`src/milp/presolve.rs`: implied bounds, big-M coefficient tightening); after the
-//!    root node, if it left the search open without an incumbent, probing the binaries
-//!    for infeasibility (the same file, item 4);
+//!    (`src/milp/presolve.rs`: implied bounds, big-M coefficient tightening); with an
+//!    objective, probing the binaries and keeping the hull of each binary's two sides,
+//!    then the presolve again (the same file, item 5); without one, after the root's
+//!    heuristics, if they left the search open without an incumbent, probing the
+//!    binaries for infeasibility (item 4);
 //! 2. best-bound search with depth-first plunging: after a node is branched, one child
 //!    is processed at once, the other goes to a priority queue ordered by bound;
 //! 3. at each node: row-activity propagation (`src/milp/propagate.rs`) from the parent's

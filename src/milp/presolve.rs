@@ -1,4 +1,4 @@
-//! Root presolve: implied bounds and big-M coefficient tightening.
+//! Root presolve: implied bounds, big-M coefficient tightening and probing.
 //!
 //! 1. *Implied bounds.* Row activity propagation ([`super::propagate`]) run to a fixed
 //!    point at the root gives every variable the bounds the rows imply (for the STL
@@ -22,12 +22,15 @@
 //!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
 //!    branching alone cannot when the variables are unbounded.
 //!
-//! 4. *Probing for infeasibility* ([`probe_proves_infeasible`], called by the branch
+//! 4. *Probing for infeasibility* ([`probe_proves_infeasible`], on problems without
+//!    objective; called by the branch
 //!    and bound at the root when the root's heuristics found no incumbent, before its
 //!    strong branching: on the suite's feasible problems it cost 6–30 ms, more than
 //!    many whole solves, so it runs only where the search would otherwise start).
 //!    Each binary still free is fixed to 0 and to 1 in turn and the rows propagated
-//!    from it (the worklist of [`propagate_from`]); a side whose propagation empties
+//!    from it (the worklist of [`propagate_from`](super::propagate::propagate_from),
+//!    which logs the columns it moves, so a probe costs the bounds it touches, not
+//!    the number of columns); a side whose propagation empties
 //!    the box is impossible, so the binary takes the other value, and the next
 //!    binaries are probed in the narrowed box. When both sides of a binary are
 //!    impossible the problem is infeasible. This is how the suite's infeasible STL
@@ -38,6 +41,22 @@
 //!    multi-target-t15-l1, and would change every closed loop of the paper.) At most
 //!    three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped by the
 //!    time limit.
+//! 5. *Probing's hull* ([`probe_presolve`], on problems with an objective, after
+//!    items 1–3): the same probes, whose results are kept. A binary with an
+//!    impossible side is fixed, and when both sides are possible every bound becomes
+//!    the weaker of the two sides' propagated bounds (every feasible point has the
+//!    binary at 0 or at 1, so it lies in one of the two boxes): `x + 7z ≤ 10` and
+//!    `x − 5z ≤ 5` leave `x ≤ 10` to propagation over `z ∈ [0, 1]`, while the sides
+//!    give `x ≤ 5` (`z = 0`) and `x ≤ 3` (`z = 1`), so `x ≤ 5`. Items 1–3 then run
+//!    again, and the coefficient tightening meets the narrower box: on the STL
+//!    encodings the states' bounds shrink to what each choice of the disjunctions
+//!    allows, and big-M coefficients with them. A round repeats only after a fixing.
+//!    On the Σ‖u‖₁ instances of `scripts/bench-stl-suite` it fixed 47 of the 176
+//!    binaries of multi-target-t15-l1 (141 → 79 nodes) and cut the time of the 24
+//!    instances solved with and without it by 0.72× (geometric mean); on the paper's
+//!    experiment it cost 5.7% of the instructions and saved 7% in the search. Problems
+//!    without objective keep item 4 only: their search usually ends at the root's
+//!    heuristics, before probing would pay.
 //!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
@@ -45,7 +64,7 @@
 use super::clock::Deadline;
 use super::model::is_inf;
 use super::model::{MilpProblem, VarKind};
-use super::propagate::{propagate_from, propagate_with_step, ColumnRows};
+use super::propagate::{propagate_with_step, ColumnRows, Worklist};
 
 /// Probing is skipped when binaries × (columns + rows) exceeds this (each probe copies
 /// the box and visits at most `PROBE_VISITS · rows` rows).
@@ -54,6 +73,9 @@ pub const PROBE_WORK: usize = 50_000_000;
 const PROBE_VISITS: usize = 20;
 /// Rounds of probing over the binaries.
 const PROBE_ROUNDS: usize = 3;
+/// Least move of a bound, relative to `1 + |bound|`, that the hull of probing keeps
+/// (the step of the presolve's propagation, so that rounding noise is not a change).
+const HULL_STEP: f64 = 1e-6;
 
 /// Outcome of the presolve.
 pub enum Presolved {
@@ -180,61 +202,342 @@ fn gcd_sides(q: &mut MilpProblem) -> bool {
     true
 }
 
-/// Probing on the binaries (module docs, 4.): whether some binary can take neither
-/// value in the box `lo`, `hi` (already propagated).
+/// What probing keeps (module docs, 4. and 5.).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Probing {
+    /// Only whether some binary can take neither value (fixings still narrow the box
+    /// of the later probes).
+    Verdict,
+    /// Also what both values of a binary imply: every bound becomes the weaker of the
+    /// two sides' propagated bounds.
+    Hull,
+}
+
+/// Probing on the binaries (module docs, 4. and 5.) in the box `lo`, `hi` (already
+/// propagated): `None` when some binary can take neither value, otherwise the box
+/// narrowed by the fixings (and, with [`Probing::Hull`], by the hull of each binary's
+/// two sides). Every point of the input box that satisfies the rows with integral
+/// binaries lies in the returned box.
+pub fn probe(
+    p: &MilpProblem,
+    lo: &[f64],
+    hi: &[f64],
+    deadline: &Deadline,
+    mode: Probing,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let (n, m) = (p.vars.len(), p.rows.len());
+    let binary = |j: usize, lo: &[f64], hi: &[f64]| {
+        p.vars[j].kind != VarKind::Continuous && lo[j] == 0.0 && hi[j] == 1.0
+    };
+    let (mut lo, mut hi) = (lo.to_vec(), hi.to_vec());
+    let n_bin = (0..n).filter(|&j| binary(j, &lo, &hi)).count();
+    if n_bin == 0 || n_bin.saturating_mul(n + m) > PROBE_WORK {
+        return Some((lo, hi));
+    }
+    let cr = ColumnRows::new(p);
+    let mut work = Worklist::default();
+    // The two sides' boxes equal (lo, hi) outside the columns their logs list; a side
+    // that failed may have moved a bound it did not log, and is copied back whole.
+    let (mut lo0, mut hi0) = (lo.clone(), hi.clone());
+    let (mut lo1, mut hi1) = (lo.clone(), hi.clone());
+    let (mut log0, mut log1) = (Vec::new(), Vec::new());
+    for _ in 0..PROBE_ROUNDS {
+        let mut changed = false;
+        for j in 0..n {
+            if !binary(j, &lo, &hi) {
+                continue;
+            }
+            if deadline.expired() {
+                return Some((lo, hi));
+            }
+            log0.clear();
+            log0.push(j);
+            hi0[j] = 0.0;
+            let visits = PROBE_VISITS * m;
+            let zero = work.run(p, &cr, (&mut lo0, &mut hi0), &[j], visits, Some(&mut log0));
+            log1.clear();
+            log1.push(j);
+            lo1[j] = 1.0;
+            let one = work.run(p, &cr, (&mut lo1, &mut hi1), &[j], visits, Some(&mut log1));
+            match (zero, one) {
+                (false, false) => return None,
+                (false, true) => {
+                    for &k in &log1 {
+                        lo[k] = lo1[k];
+                        hi[k] = hi1[k];
+                    }
+                    changed = true;
+                }
+                (true, false) => {
+                    for &k in &log0 {
+                        lo[k] = lo0[k];
+                        hi[k] = hi0[k];
+                    }
+                    changed = true;
+                }
+                (true, true) if mode == Probing::Hull => {
+                    // A column neither side moved keeps its bounds; one that only one
+                    // side moved has the other side's (unchanged) bound as the weaker.
+                    // A narrowing alone starts no further round (measured: the same
+                    // nodes on the suite's Σ‖u‖₁ instances, fewer probes).
+                    for &k in &log0 {
+                        let (l, h) = (lo0[k].min(lo1[k]), hi0[k].max(hi1[k]));
+                        // Only a step the propagation itself would take.
+                        let step = HULL_STEP * (1.0 + l.abs().max(h.abs()));
+                        if l > lo[k] + step {
+                            lo[k] = l;
+                        }
+                        if h < hi[k] - step {
+                            hi[k] = h;
+                        }
+                    }
+                }
+                (true, true) => {}
+            }
+            for (ok, l, h) in [(zero, &mut lo0, &mut hi0), (one, &mut lo1, &mut hi1)] {
+                if ok {
+                    for &k in log0.iter().chain(&log1) {
+                        l[k] = lo[k];
+                        h[k] = hi[k];
+                    }
+                } else {
+                    l.copy_from_slice(&lo);
+                    h.copy_from_slice(&hi);
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Some((lo, hi))
+}
+
+/// Probing for infeasibility only ([`Probing::Verdict`], module docs, 4.): whether some
+/// binary can take neither value in the box `lo`, `hi` (already propagated).
 pub fn probe_proves_infeasible(
     p: &MilpProblem,
     lo: &[f64],
     hi: &[f64],
     deadline: &Deadline,
 ) -> bool {
-    let (n, m) = (p.vars.len(), p.rows.len());
-    let binary = |j: usize, lo: &[f64], hi: &[f64]| {
-        p.vars[j].kind != VarKind::Continuous && lo[j] == 0.0 && hi[j] == 1.0
+    probe(p, lo, hi, deadline, Probing::Verdict).is_none()
+}
+
+/// The presolved problem `p` narrowed by [`Probing::Hull`] and presolved again (module
+/// docs, 5.), so that the coefficient tightening sees the narrower box. `p` itself when
+/// probing narrows nothing or the deadline passed before it finished a binary.
+pub fn probe_presolve(p: &MilpProblem, passes: usize, deadline: &Deadline) -> Presolved {
+    let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
+    let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
+    let Some((plo, phi)) = probe(p, &lo, &hi, deadline, Probing::Hull) else {
+        return Presolved::Infeasible;
     };
-    let n_bin = (0..n).filter(|&j| binary(j, lo, hi)).count();
-    if n_bin == 0 || n_bin.saturating_mul(n + m) > PROBE_WORK {
-        return false;
+    if plo == lo && phi == hi {
+        return Presolved::Problem(p.clone());
     }
-    let cr = ColumnRows::new(p);
-    let (mut lo, mut hi) = (lo.to_vec(), hi.to_vec());
-    let (mut lo0, mut hi0) = (lo.clone(), hi.clone());
-    let (mut lo1, mut hi1) = (lo.clone(), hi.clone());
-    for _ in 0..PROBE_ROUNDS {
-        let mut fixed = false;
-        for j in 0..n {
-            if !binary(j, &lo, &hi) {
+    let mut q = p.clone();
+    for (v, (&l, &h)) in q.vars.iter_mut().zip(plo.iter().zip(&phi)) {
+        v.lower = l;
+        v.upper = h.max(l);
+    }
+    presolve(&q, passes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::milp::clock::Clock;
+    use proptest::prelude::*;
+
+    fn no_deadline() -> Deadline {
+        Deadline::new(Clock::start(), f64::INFINITY)
+    }
+
+    fn bounds(p: &MilpProblem) -> (Vec<f64>, Vec<f64>) {
+        (
+            p.vars.iter().map(|v| v.lower).collect(),
+            p.vars.iter().map(|v| v.upper).collect(),
+        )
+    }
+
+    /// x ∈ [0, 10], z binary, `x + 7z ≤ 10` (z = 1: x ≤ 3) and `x − 5z ≤ 5` (z = 0:
+    /// x ≤ 5). Propagation over z ∈ [0, 1] leaves x ≤ 10 (each row is slack at one end
+    /// of z); the hull of the two sides is x ≤ max(5, 3) = 5.
+    #[test]
+    fn hull_keeps_the_weaker_side_of_each_bound() {
+        let mut p = MilpProblem::new("hull");
+        let x = p.add_continuous("x", 0.0, 10.0);
+        let z = p.add_binary("z");
+        p.add_le("one", vec![(x, 1.0), (z, 7.0)], 10.0);
+        p.add_le("zero", vec![(x, 1.0), (z, -5.0)], 5.0);
+        let (lo, hi) = bounds(&p);
+        let (vlo, vhi) = probe(&p, &lo, &hi, &no_deadline(), Probing::Verdict).unwrap();
+        assert_eq!((vlo, vhi), (lo.clone(), hi.clone()));
+        let (hlo, hhi) = probe(&p, &lo, &hi, &no_deadline(), Probing::Hull).unwrap();
+        assert_eq!(hlo, vec![0.0, 0.0]);
+        assert_eq!(hhi, vec![5.0, 1.0]);
+        let Presolved::Problem(q) = probe_presolve(&p, 5, &no_deadline()) else {
+            panic!("feasible problem reported infeasible");
+        };
+        assert_eq!(q.vars[x].upper, 5.0);
+        // With x ≤ 5, row "zero" is slack at z = 0: its coefficient of z shrinks to 0
+        // (x ≤ 5 either way), the z = 1 case unchanged.
+        let zero = &q.rows[1];
+        let az = zero.coeffs.iter().find(|&&(j, _)| j == z).unwrap().1;
+        assert!(az.abs() < 1e-7, "coefficient of z in row zero: {az}");
+    }
+
+    /// z = 1 forces x ≥ 1 and w ≥ 1, which `x + w ≤ 1.5` forbids: probing fixes z = 0,
+    /// which the propagation alone does not (z ≤ x and z ≤ w leave z ≤ 1).
+    #[test]
+    fn probing_fixes_a_binary_with_one_impossible_side_and_refutes_two() {
+        let mut p = MilpProblem::new("fix");
+        let x = p.add_continuous("x", 0.0, 1.0);
+        let w = p.add_continuous("w", 0.0, 1.0);
+        let z = p.add_binary("z");
+        p.add_ge("zx", vec![(x, 1.0), (z, -1.0)], 0.0);
+        p.add_ge("zw", vec![(w, 1.0), (z, -1.0)], 0.0);
+        p.add_le("cap", vec![(x, 1.0), (w, 1.0)], 1.5);
+        let (mut lo, mut hi) = bounds(&p);
+        assert!(crate::milp::propagate::propagate(&p, &mut lo, &mut hi, 10));
+        assert_eq!(hi[z], 1.0);
+        for mode in [Probing::Verdict, Probing::Hull] {
+            let (plo, phi) = probe(&p, &lo, &hi, &no_deadline(), mode).unwrap();
+            assert_eq!((plo[z], phi[z]), (0.0, 0.0), "{mode:?}");
+        }
+        // z = 0 now needs x + w ≥ 1.8: neither side is possible.
+        p.add_ge("need", vec![(x, 1.0), (w, 1.0), (z, 1.8)], 1.8);
+        for mode in [Probing::Verdict, Probing::Hull] {
+            assert!(
+                probe(&p, &lo, &hi, &no_deadline(), mode).is_none(),
+                "{mode:?}"
+            );
+        }
+        assert!(matches!(
+            probe_presolve(&p, 5, &no_deadline()),
+            Presolved::Infeasible
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+
+        /// Soundness by enumeration: on random problems with up to 4 binaries and 2
+        /// continuous variables in [−2, 2], every point of the grid (binaries 0/1,
+        /// continuous values in steps of 1/4) that satisfies all rows lies in the box
+        /// that probing returns (in either mode), and a problem probing refutes has no
+        /// such point.
+        #[test]
+        fn probing_never_cuts_off_a_feasible_point(
+            nb in 1usize..=4,
+            rows in prop::collection::vec(
+                (prop::collection::vec(-3i32..=3, 6), -4i32..=4, 0u8..3),
+                1..6,
+            ),
+        ) {
+            let mut p = MilpProblem::new("random");
+            let c: Vec<usize> = (0..2)
+                .map(|k| p.add_continuous(format!("c{k}"), -2.0, 2.0))
+                .collect();
+            let b: Vec<usize> = (0..nb).map(|k| p.add_binary(format!("b{k}"))).collect();
+            let cols: Vec<usize> = c.iter().chain(&b).copied().collect();
+            for (r, (a, side, kind)) in rows.iter().enumerate() {
+                let coeffs: Vec<(usize, f64)> = cols
+                    .iter()
+                    .zip(a)
+                    .filter(|&(_, &v)| v != 0)
+                    .map(|(&j, &v)| (j, f64::from(v)))
+                    .collect();
+                let s = f64::from(*side) / 2.0;
+                match kind {
+                    0 => p.add_le(format!("r{r}"), coeffs, s),
+                    1 => p.add_ge(format!("r{r}"), coeffs, s),
+                    _ => p.add_row(format!("r{r}"), coeffs, s - 1.0, s + 1.0),
+                };
+            }
+            let (mut lo, mut hi) = bounds(&p);
+            let propagated = crate::milp::propagate::propagate(&p, &mut lo, &mut hi, 20);
+            let grid: Vec<f64> = (-8..=8).map(|k| f64::from(k) / 4.0).collect();
+            let mut feasible = Vec::new();
+            for mask in 0..(1u32 << nb) {
+                for &u in &grid {
+                    for &v in &grid {
+                        let mut x = vec![u, v];
+                        x.extend((0..nb).map(|k| f64::from((mask >> k) & 1)));
+                        let ok = p.rows.iter().all(|row| {
+                            let a: f64 = row.coeffs.iter().map(|&(j, v)| v * x[j]).sum();
+                            a >= row.lower - 1e-9 && a <= row.upper + 1e-9
+                        });
+                        if ok {
+                            feasible.push(x);
+                        }
+                    }
+                }
+            }
+            if !propagated {
+                prop_assert!(feasible.is_empty());
+                return Ok(());
+            }
+            for mode in [Probing::Verdict, Probing::Hull] {
+                match probe(&p, &lo, &hi, &no_deadline(), mode) {
+                    None => prop_assert!(
+                        feasible.is_empty(),
+                        "{:?} refuted, yet {:?} is feasible", mode, feasible[0]
+                    ),
+                    Some((plo, phi)) => {
+                        for x in &feasible {
+                            for j in 0..x.len() {
+                                prop_assert!(
+                                    x[j] >= plo[j] - 1e-9 && x[j] <= phi[j] + 1e-9,
+                                    "{:?}: point {:?} outside [{}, {}] at {}",
+                                    mode, x, plo[j], phi[j], j
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The enumeration above must see boxes that the hull narrows beyond the fixings,
+    /// or it would not test the hull at all: count such cases on a fixed sample.
+    #[test]
+    fn the_random_problems_exercise_the_hull() {
+        let mut rng = 0x9e3779b97f4a7c15u64;
+        let mut next = |k: i32| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng % (2 * k as u64 + 1)) as i32 - k
+        };
+        let mut narrowed = 0;
+        for _ in 0..400 {
+            let mut p = MilpProblem::new("sample");
+            let c: Vec<usize> = (0..2)
+                .map(|k| p.add_continuous(format!("c{k}"), -2.0, 2.0))
+                .collect();
+            let b: Vec<usize> = (0..3).map(|k| p.add_binary(format!("b{k}"))).collect();
+            let cols: Vec<usize> = c.iter().chain(&b).copied().collect();
+            for r in 0..3 {
+                let coeffs: Vec<(usize, f64)> =
+                    cols.iter().map(|&j| (j, f64::from(next(3)))).collect();
+                p.add_le(format!("r{r}"), coeffs, f64::from(next(4)) / 2.0);
+            }
+            let (mut lo, mut hi) = bounds(&p);
+            if !crate::milp::propagate::propagate(&p, &mut lo, &mut hi, 20) {
                 continue;
             }
-            if deadline.expired() {
-                return false;
-            }
-            lo0.copy_from_slice(&lo);
-            hi0.copy_from_slice(&hi);
-            hi0[j] = 0.0;
-            let zero = propagate_from(p, &cr, (&mut lo0, &mut hi0), &[j], PROBE_VISITS * m);
-            lo1.copy_from_slice(&lo);
-            hi1.copy_from_slice(&hi);
-            lo1[j] = 1.0;
-            let one = propagate_from(p, &cr, (&mut lo1, &mut hi1), &[j], PROBE_VISITS * m);
-            match (zero, one) {
-                (false, false) => return true,
-                (false, true) => {
-                    std::mem::swap(&mut lo, &mut lo1);
-                    std::mem::swap(&mut hi, &mut hi1);
-                    fixed = true;
-                }
-                (true, false) => {
-                    std::mem::swap(&mut lo, &mut lo0);
-                    std::mem::swap(&mut hi, &mut hi0);
-                    fixed = true;
-                }
-                (true, true) => {}
+            let v = probe(&p, &lo, &hi, &no_deadline(), Probing::Verdict);
+            let h = probe(&p, &lo, &hi, &no_deadline(), Probing::Hull);
+            if let (Some(v), Some(h)) = (v, h) {
+                narrowed += usize::from(v != h);
             }
         }
-        if !fixed {
-            break;
-        }
+        assert!(
+            narrowed >= 20,
+            "only {narrowed} of 400 boxes narrowed by the hull"
+        );
     }
-    false
 }

@@ -343,52 +343,81 @@ impl ColumnRows {
 pub fn propagate_from(
     problem: &MilpProblem,
     cr: &ColumnRows,
-    (lo, hi): (&mut [f64], &mut [f64]),
+    bounds: (&mut [f64], &mut [f64]),
     changed: &[usize],
     max_visits: usize,
 ) -> bool {
-    let m = problem.rows.len();
-    let mut queued = vec![false; m];
-    let mut queue = std::collections::VecDeque::new();
-    for &j in changed {
-        for &r in cr.of(j) {
-            if !queued[r] {
-                queued[r] = true;
-                queue.push_back(r);
-            }
-        }
-    }
-    let mut touched = Vec::new();
-    let mut visits = 0;
-    while let Some(r) = queue.pop_front() {
-        queued[r] = false;
-        visits += 1;
-        if visits > max_visits {
-            break;
-        }
-        let row = &problem.rows[r];
-        touched.clear();
-        let ok = propagate_row(
-            problem,
-            &row.coeffs,
-            (row.lower, row.upper),
-            (lo, hi),
-            MIN_STEP,
-            &mut touched,
-        );
-        if ok.is_none() {
-            return false;
-        }
-        for &j in &touched {
-            for &r2 in cr.of(j) {
-                if r2 != r && !queued[r2] {
-                    queued[r2] = true;
-                    queue.push_back(r2);
+    Worklist::default().run(problem, cr, bounds, changed, max_visits, None)
+}
+
+/// The work state of [`propagate_from`], kept between calls by a caller that propagates
+/// many times (probing), with an optional log of the columns whose bounds moved.
+#[derive(Clone, Debug, Default)]
+pub struct Worklist {
+    queued: Vec<bool>,
+    queue: std::collections::VecDeque<usize>,
+    touched: Vec<usize>,
+}
+
+impl Worklist {
+    /// [`propagate_from`]; every column whose bound it moves is appended to `log`
+    /// (possibly more than once), also when it proves the box infeasible.
+    pub fn run(
+        &mut self,
+        problem: &MilpProblem,
+        cr: &ColumnRows,
+        (lo, hi): (&mut [f64], &mut [f64]),
+        changed: &[usize],
+        max_visits: usize,
+        mut log: Option<&mut Vec<usize>>,
+    ) -> bool {
+        let m = problem.rows.len();
+        self.queued.clear();
+        self.queued.resize(m, false);
+        self.queue.clear();
+        let (queued, queue, touched) = (&mut self.queued, &mut self.queue, &mut self.touched);
+        for &j in changed {
+            for &r in cr.of(j) {
+                if !queued[r] {
+                    queued[r] = true;
+                    queue.push_back(r);
                 }
             }
         }
+        let mut visits = 0;
+        while let Some(r) = queue.pop_front() {
+            queued[r] = false;
+            visits += 1;
+            if visits > max_visits {
+                break;
+            }
+            let row = &problem.rows[r];
+            touched.clear();
+            let ok = propagate_row(
+                problem,
+                &row.coeffs,
+                (row.lower, row.upper),
+                (lo, hi),
+                MIN_STEP,
+                touched,
+            );
+            if let Some(log) = log.as_deref_mut() {
+                log.extend_from_slice(touched);
+            }
+            if ok.is_none() {
+                return false;
+            }
+            for &j in touched.iter() {
+                for &r2 in cr.of(j) {
+                    if r2 != r && !queued[r2] {
+                        queued[r2] = true;
+                        queue.push_back(r2);
+                    }
+                }
+            }
+        }
+        true
     }
-    true
 }
 
 #[cfg(test)]

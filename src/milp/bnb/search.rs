@@ -3,7 +3,7 @@
 use super::super::clock::{Clock, Deadline};
 use super::super::conic::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
-use super::super::presolve::{presolve, probe_proves_infeasible, Presolved};
+use super::super::presolve::{presolve, probe_presolve, probe_proves_infeasible, Presolved};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{Basis, DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::memory::{basis_keys, memory_keys, BranchingMemory};
@@ -101,6 +101,11 @@ pub(super) fn solve(
     sol
 }
 
+/// `p` has no objective: every feasible point is optimal.
+fn is_feasibility(p: &MilpProblem) -> bool {
+    p.objective.iter().all(|&(_, c)| c == 0.0) && p.quadratic.is_empty()
+}
+
 /// [`solve`] on the minimisation form `p`.
 fn solve_min(
     p: &MilpProblem,
@@ -109,8 +114,18 @@ fn solve_min(
     memory: Option<&mut BranchingMemory>,
     clock: Clock,
 ) -> MilpSolution {
+    // Probing's hull at the presolve pays on problems with an objective, whose bound it
+    // raises; on a problem without one the search probes only where it would otherwise
+    // branch (`probing_refutes_open_root`).
+    let hull = s.presolve_passes > 0 && !is_feasibility(p);
     let p = if s.presolve_passes > 0 {
-        match presolve(p, s.presolve_passes) {
+        let presolved = match presolve(p, s.presolve_passes) {
+            Presolved::Problem(q) if hull => {
+                probe_presolve(&q, s.presolve_passes, &Deadline::new(clock, s.time_limit))
+            }
+            other => other,
+        };
+        match presolved {
             Presolved::Problem(q) => q,
             Presolved::Infeasible => {
                 return MilpSolution {
@@ -134,6 +149,7 @@ fn solve_min(
     }
     let mut search = Search::new(&p, s);
     search.clock = clock;
+    search.probed = hull;
     let keys = memory.as_ref().map(|m| {
         let keys = memory_keys(&p, &search.ints);
         search.pc.recall(m, &keys);
@@ -316,7 +332,7 @@ impl<'a> Search<'a> {
             root_hi: p.vars.iter().map(|v| v.upper).collect(),
             pc: PseudoCosts::new(ints.len()),
             inferences: Inferences::new(ints.len()),
-            feasibility: p.objective.iter().all(|&(_, c)| c == 0.0) && p.quadratic.is_empty(),
+            feasibility: is_feasibility(p),
             last_inferences: 0,
             clock: Clock::start(),
             incumbent: None,
