@@ -53,7 +53,7 @@
 //!    allows, and big-M coefficients with them. A round repeats only after a fixing.
 //!    On the Σ‖u‖₁ instances of `scripts/bench-stl-suite` it fixed 47 of the 176
 //!    binaries of multi-target-t15-l1 (141 → 79 nodes) and cut the time of the 24
-//!    instances solved with and without it by 0.72× (geometric mean); on the paper's
+//!    instances solved with and without it by 0.73× (geometric mean); on the paper's
 //!    experiment it cost 5.7% of the instructions and saved 7% in the search. Problems
 //!    without objective keep item 4 only: their search usually ends at the root's
 //!    heuristics, before probing would pay.
@@ -66,8 +66,8 @@ use super::model::is_inf;
 use super::model::{MilpProblem, VarKind};
 use super::propagate::{propagate_with_step, ColumnRows, Worklist};
 
-/// Probing is skipped when binaries × (columns + rows) exceeds this (each probe copies
-/// the box and visits at most `PROBE_VISITS · rows` rows).
+/// Probing is skipped when binaries × (columns + rows) exceeds this (each probe visits
+/// at most `PROBE_VISITS · rows` rows and restores the bounds it moved).
 pub const PROBE_WORK: usize = 50_000_000;
 /// Row visits of one probe's propagation, per row of the problem.
 const PROBE_VISITS: usize = 20;
