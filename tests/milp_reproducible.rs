@@ -54,10 +54,10 @@ fn paper_step_solves_are_pinned() {
     // and the closed loop's branching memory (issue 10), which changes the trajectory
     // that steps 1-3 start from, and the remembered root basis (issue 10), which changes
     // the pivots of the remembering solves and that trajectory, and probing's hull in
-    // the presolve of problems with an objective (issue 10), which changes the bounds
-    // and big-M coefficients the search starts from.
-    assert_eq!(h, 3570949841961180441);
-    assert_eq!(h_memory, 9519203880208001974);
+    // the presolve of problems with an objective (issue 10), which fixes binaries and
+    // changes the big-M coefficients the search starts from on steps where it applies.
+    assert_eq!(h, 5141887207397741520);
+    assert_eq!(h_memory, 16009313570340184043);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

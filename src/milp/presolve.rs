@@ -73,6 +73,10 @@ pub const PROBE_WORK: usize = 50_000_000;
 const PROBE_VISITS: usize = 20;
 /// Rounds of probing over the binaries.
 const PROBE_ROUNDS: usize = 3;
+/// Probing's hull is applied only when probing fixed at least this fraction of the free
+/// integer columns (module docs, 5.; SCIP restarts its presolve at the same fraction of
+/// root fixings, `presolving/immrestartfac`).
+pub const HULL_MIN_FIXED: f64 = 0.1;
 /// Least move of a bound, relative to `1 + |bound|`, that the hull of probing keeps
 /// (the step of the presolve's propagation, so that rounding noise is not a change).
 const HULL_STEP: f64 = 1e-6;
@@ -325,15 +329,22 @@ pub fn probe_proves_infeasible(
 }
 
 /// The presolved problem `p` narrowed by [`Probing::Hull`] and presolved again (module
-/// docs, 5.), so that the coefficient tightening sees the narrower box. `p` itself when
-/// probing narrows nothing or the deadline passed before it finished a binary.
+/// docs, 5.), so that the coefficient tightening sees the narrower box, when probing
+/// fixed at least [`HULL_MIN_FIXED`] of the free integer columns; `p` itself otherwise
+/// (also when the deadline passed before probing finished a binary), unless probing
+/// proved it infeasible.
 pub fn probe_presolve(p: &MilpProblem, passes: usize, deadline: &Deadline) -> Presolved {
     let lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
     let hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
     let Some((plo, phi)) = probe(p, &lo, &hi, deadline, Probing::Hull) else {
         return Presolved::Infeasible;
     };
-    if plo == lo && phi == hi {
+    let free = |j: usize| p.vars[j].kind != VarKind::Continuous && lo[j] < hi[j];
+    let n_free = (0..lo.len()).filter(|&j| free(j)).count();
+    let n_fixed = (0..lo.len())
+        .filter(|&j| free(j) && plo[j] == phi[j])
+        .count();
+    if n_fixed == 0 || (n_fixed as f64) < HULL_MIN_FIXED * n_free as f64 {
         return Presolved::Problem(p.clone());
     }
     let mut q = p.clone();
@@ -377,12 +388,22 @@ mod tests {
         let (hlo, hhi) = probe(&p, &lo, &hi, &no_deadline(), Probing::Hull).unwrap();
         assert_eq!(hlo, vec![0.0, 0.0]);
         assert_eq!(hhi, vec![5.0, 1.0]);
+        // No binary is fixed (0 of 1, under HULL_MIN_FIXED): the presolve keeps p.
         let Presolved::Problem(q) = probe_presolve(&p, 5, &no_deadline()) else {
             panic!("feasible problem reported infeasible");
         };
+        assert_eq!(q.vars[x].upper, 10.0);
+        // A second binary y that probing fixes (y = 1 forces x ≥ 11): 1 of 2 fixed, so
+        // the hull applies, x ≤ 5 is written, and with it row "zero" is slack at z = 0:
+        // its coefficient of z shrinks to 0 (x ≤ 5 either way), the z = 1 case
+        // unchanged.
+        let y = p.add_binary("y");
+        p.add_ge("y_far", vec![(x, 1.0), (y, -11.0)], 0.0);
+        let Presolved::Problem(q) = probe_presolve(&p, 5, &no_deadline()) else {
+            panic!("feasible problem reported infeasible");
+        };
+        assert_eq!((q.vars[y].lower, q.vars[y].upper), (0.0, 0.0));
         assert_eq!(q.vars[x].upper, 5.0);
-        // With x ≤ 5, row "zero" is slack at z = 0: its coefficient of z shrinks to 0
-        // (x ≤ 5 either way), the z = 1 case unchanged.
         let zero = &q.rows[1];
         let az = zero.coeffs.iter().find(|&&(j, _)| j == z).unwrap().1;
         assert!(az.abs() < 1e-7, "coefficient of z in row zero: {az}");
