@@ -51,12 +51,18 @@
 //!    again, and the coefficient tightening meets the narrower box: on the STL
 //!    encodings the states' bounds shrink to what each choice of the disjunctions
 //!    allows, and big-M coefficients with them. A round repeats only after a fixing.
-//!    On the Σ‖u‖₁ instances of `scripts/bench-stl-suite` it fixed 47 of the 176
-//!    binaries of multi-target-t15-l1 (141 → 79 nodes) and cut the time of the 24
-//!    instances solved with and without it by 0.73× (geometric mean); on the paper's
-//!    experiment it cost 5.7% of the instructions and saved 7% in the search. Problems
-//!    without objective keep item 4 only: their search usually ends at the root's
-//!    heuristics, before probing would pay.
+//!    The narrowed problem replaces the presolved one only when probing fixed at
+//!    least [`HULL_MIN_FIXED`] (10%) of the free integer columns (SCIP restarts its
+//!    presolve at the same fraction of root fixings): a few fixings change the
+//!    search's path without changing its difficulty, for better or worse (the
+//!    paper's step 1, tightened: 5 of 76 binaries fixed, 112 → 912 nodes; on the
+//!    suite, narrow-passage-t20-l1, 1 of 283, 4,505 → 10,375). On the Σ‖u‖₁ instances
+//!    of `scripts/bench-stl-suite` it fixed 47 of the 176 binaries of
+//!    multi-target-t15-l1 (141 → 79 nodes) and 69 of the 78 of stepping-stones-t10-l1
+//!    (31 → 1 node), and took the 24 instances solved with and without it from 1.31×
+//!    to 0.99× Gurobi's time (geometric mean, docs/milp.md). Problems without
+//!    objective keep item 4 only: their search usually ends at the root's heuristics,
+//!    before probing would pay.
 //!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
