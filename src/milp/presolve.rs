@@ -251,6 +251,7 @@ pub fn probe(
     let (mut lo0, mut hi0) = (lo.clone(), hi.clone());
     let (mut lo1, mut hi1) = (lo.clone(), hi.clone());
     let (mut log0, mut log1) = (Vec::new(), Vec::new());
+    let visits = PROBE_VISITS * m;
     for _ in 0..PROBE_ROUNDS {
         let mut changed = false;
         for j in 0..n {
@@ -263,7 +264,6 @@ pub fn probe(
             log0.clear();
             log0.push(j);
             hi0[j] = 0.0;
-            let visits = PROBE_VISITS * m;
             let zero = work.run(p, &cr, (&mut lo0, &mut hi0), &[j], visits, Some(&mut log0));
             log1.clear();
             log1.push(j);
