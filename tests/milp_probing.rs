@@ -107,3 +107,37 @@ fn suite_infeasible_instances_at_the_root() {
         );
     }
 }
+
+/// A problem without objective whose root heuristics find nothing starts over once on
+/// probing's hull when probing fixes at least 10% of its free binaries
+/// (`HULL_MIN_FIXED`). Without the restart, door-puzzle1-t14-feas took 96 nodes to be
+/// proven infeasible, door-puzzle1-t15-feas 118 and stepping-stones-t10-feas 14 to find
+/// a plan (HiGHS and Gurobi agree on every status, scripts/bench-stl-suite full). A plan
+/// found must satisfy the original problem's rows and bounds.
+#[test]
+fn feasibility_problems_restart_on_probings_hull() {
+    for (name, status, max_nodes) in [
+        ("door-puzzle1-t14-feas", SolveStatus::Infeasible, 3),
+        ("door-puzzle1-t15-feas", SolveStatus::Optimal, 20),
+        ("stepping-stones-t10-feas", SolveStatus::Optimal, 3),
+    ] {
+        let inst = Set::Full
+            .instances()
+            .into_iter()
+            .find(|i| i.name() == name)
+            .unwrap();
+        let p = first_step_of(&inst.scenario_json());
+        let s = solve(&p, BnbSettings::default());
+        assert_eq!(s.status, status, "{name}: {s:?}");
+        if status == SolveStatus::Optimal {
+            let x = s.x.as_ref().unwrap();
+            assert!(p.is_feasible_within(x, 1e-6), "{name}: plan off the rows");
+        }
+        // The first root and the restarted one are both counted.
+        assert!(
+            (2..=max_nodes).contains(&s.nodes),
+            "{name}: {} nodes",
+            s.nodes
+        );
+    }
+}

@@ -22,8 +22,8 @@
 //!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
 //!    branching alone cannot when the variables are unbounded.
 //!
-//! 4. *Probing for infeasibility* ([`probe_proves_infeasible`], on problems without
-//!    objective; called by the branch
+//! 4. *Probing for infeasibility* ([`probe`] with [`Probing::Verdict`], on problems
+//!    without objective; called by the branch
 //!    and bound at the root when the root's heuristics found no incumbent, before its
 //!    strong branching: on the suite's feasible problems it cost 6–30 ms, more than
 //!    many whole solves, so it runs only where the search would otherwise start).
@@ -323,17 +323,6 @@ pub fn probe(
     Some((lo, hi))
 }
 
-/// Probing for infeasibility only ([`Probing::Verdict`], module docs, 4.): whether some
-/// binary can take neither value in the box `lo`, `hi` (already propagated).
-pub fn probe_proves_infeasible(
-    p: &MilpProblem,
-    lo: &[f64],
-    hi: &[f64],
-    deadline: &Deadline,
-) -> bool {
-    probe(p, lo, hi, deadline, Probing::Verdict).is_none()
-}
-
 /// The presolved problem `p` narrowed by [`Probing::Hull`] and presolved again (module
 /// docs, 5.), so that the coefficient tightening sees the narrower box, when probing
 /// fixed at least [`HULL_MIN_FIXED`] of the free integer columns; `p` itself otherwise
@@ -345,20 +334,33 @@ pub fn probe_presolve(p: &MilpProblem, passes: usize, deadline: &Deadline) -> Pr
     let Some((plo, phi)) = probe(p, &lo, &hi, deadline, Probing::Hull) else {
         return Presolved::Infeasible;
     };
+    if !fixes_enough(p, (&lo, &hi), (&plo, &phi)) {
+        return Presolved::Problem(p.clone());
+    }
+    presolve(&narrowed(p, &plo, &phi), passes)
+}
+
+/// Whether probing, which took the box `from` to `to`, fixed at least
+/// [`HULL_MIN_FIXED`] of the integer columns free in `from` (and at least one).
+pub fn fixes_enough(p: &MilpProblem, from: (&[f64], &[f64]), to: (&[f64], &[f64])) -> bool {
+    let ((lo, hi), (plo, phi)) = (from, to);
     let free = |j: usize| p.vars[j].kind != VarKind::Continuous && lo[j] < hi[j];
     let n_free = (0..lo.len()).filter(|&j| free(j)).count();
     let n_fixed = (0..lo.len())
         .filter(|&j| free(j) && plo[j] == phi[j])
         .count();
-    if n_fixed == 0 || (n_fixed as f64) < HULL_MIN_FIXED * n_free as f64 {
-        return Presolved::Problem(p.clone());
-    }
+    n_fixed > 0 && n_fixed as f64 >= HULL_MIN_FIXED * n_free as f64
+}
+
+/// `p` with the bounds `lo`, `hi` (an upper bound below its lower bound, by rounding,
+/// raised to it).
+pub fn narrowed(p: &MilpProblem, lo: &[f64], hi: &[f64]) -> MilpProblem {
     let mut q = p.clone();
-    for (v, (&l, &h)) in q.vars.iter_mut().zip(plo.iter().zip(&phi)) {
+    for (v, (&l, &h)) in q.vars.iter_mut().zip(lo.iter().zip(hi)) {
         v.lower = l;
         v.upper = h.max(l);
     }
-    presolve(&q, passes)
+    q
 }
 
 #[cfg(test)]

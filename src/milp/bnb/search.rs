@@ -3,7 +3,9 @@
 use super::super::clock::{Clock, Deadline};
 use super::super::conic::{solve_relaxation, LpOutcome, LpTuning};
 use super::super::model::{MilpProblem, ObjectiveSense, VarKind};
-use super::super::presolve::{presolve, probe_presolve, probe_proves_infeasible, Presolved};
+use super::super::presolve::{
+    fixes_enough, narrowed, presolve, probe, probe_presolve, Presolved, Probing,
+};
 use super::super::propagate::{propagate, propagate_from, ColumnRows};
 use super::super::simplex::{Basis, DualSimplex, SimplexOutcome, SimplexSettings, WarmStart};
 use super::memory::{basis_keys, memory_keys, BranchingMemory};
@@ -77,7 +79,7 @@ pub(super) fn solve(
 ) -> MilpSolution {
     let clock = Clock::start();
     let p = problem.normalized();
-    let mut sol = solve_min(&p, s, start, memory, clock);
+    let mut sol = solve_min(&p, s, start, memory, clock, true);
     if let Some(x) = sol.x.as_mut() {
         for (xj, v) in x.iter_mut().zip(&p.vars) {
             if v.kind != VarKind::Continuous {
@@ -106,17 +108,19 @@ fn is_feasibility(p: &MilpProblem) -> bool {
     p.objective.iter().all(|&(_, c)| c == 0.0) && p.quadratic.is_empty()
 }
 
-/// [`solve`] on the minimisation form `p`.
+/// [`solve`] on the minimisation form `p`; `may_restart`: a problem without objective
+/// may start over once on probing's hull (see [`Search::probing_stops_open_root`]).
 fn solve_min(
     p: &MilpProblem,
     s: &BnbSettings,
     start: Option<&[f64]>,
     memory: Option<&mut BranchingMemory>,
     clock: Clock,
+    may_restart: bool,
 ) -> MilpSolution {
     // Probing's hull at the presolve pays on problems with an objective, whose bound it
     // raises; on a problem without one the search probes only where it would otherwise
-    // branch (`probing_refutes_open_root`).
+    // branch (`probing_stops_open_root`).
     let hull = s.presolve_passes > 0 && !is_feasibility(p);
     let p = if s.presolve_passes > 0 {
         let presolved = match presolve(p, s.presolve_passes) {
@@ -150,6 +154,7 @@ fn solve_min(
     let mut search = Search::new(&p, s);
     search.clock = clock;
     search.probed = hull;
+    search.may_restart = may_restart;
     let keys = memory.as_ref().map(|m| {
         let keys = memory_keys(&p, &search.ints);
         search.pc.recall(m, &keys);
@@ -167,6 +172,20 @@ fn solve_min(
         columns
     });
     let mut sol = search.run();
+    if let Some((lo, hi)) = search.restart.take() {
+        // The root's heuristics found nothing and probing fixed enough binaries: start
+        // over on the narrowed problem, presolved again, counting the work done so far.
+        let s = BnbSettings {
+            node_limit: s.node_limit.saturating_sub(sol.nodes),
+            ..s.clone()
+        };
+        let mut again = solve_min(&narrowed(&p, &lo, &hi), &s, start, memory, clock, false);
+        again.nodes += sol.nodes;
+        again.lp_count += sol.lp_count;
+        again.simplex_iterations += sol.simplex_iterations;
+        again.clarabel_fallbacks += sol.clarabel_fallbacks;
+        return again;
+    }
     if let (Some(m), Some(keys), Some(columns)) = (memory, keys, columns) {
         search.pc.remember(m, &keys);
         if let Some(b) = search.root_basis.take() {
@@ -302,8 +321,13 @@ pub(super) struct Search<'a> {
     pub(super) simplex_iterations: usize,
     /// The basis of the root relaxation's optimum (for the branching memory).
     root_basis: Option<Basis>,
-    /// Probing for infeasibility has run (once, at the root).
+    /// Probing has run (once, at the root).
     probed: bool,
+    /// Probing at an open root may ask for a restart (`restart`).
+    may_restart: bool,
+    /// The root box narrowed by probing's hull, to start over from (see
+    /// [`Search::probing_stops_open_root`]).
+    restart: Option<(Vec<f64>, Vec<f64>)>,
     /// A relaxation was stopped by the time limit.
     pub(super) timed_out: bool,
     /// Basis of the relaxation of the node being processed (for its children).
@@ -370,6 +394,8 @@ impl<'a> Search<'a> {
             colrows: ColumnRows::new(p),
             root_basis: None,
             probed: false,
+            may_restart: false,
+            restart: None,
             ints,
         }
     }
@@ -576,9 +602,16 @@ impl<'a> Search<'a> {
             if self.unbounded {
                 return self.finish(SolveStatus::Unbounded);
             }
-            if self.nodes == 1 && !children.is_empty() && self.probing_refutes_open_root() {
+            if self.restart.is_some()
+                || (self.nodes == 1 && !children.is_empty() && self.probing_stops_open_root())
+            {
                 self.heap.clear();
-                return self.finish(SolveStatus::Infeasible);
+                return self.finish(if self.restart.is_some() {
+                    // `solve_min` starts over; this status is not reported.
+                    SolveStatus::LimitReached
+                } else {
+                    SolveStatus::Infeasible
+                });
             }
             if self.timed_out {
                 // The node whose relaxation was stopped went back to the queue; its
@@ -606,24 +639,42 @@ impl<'a> Search<'a> {
         self.finish(status)
     }
 
-    /// At the root, when its heuristics left no incumbent: whether probing the
-    /// binaries (src/milp/presolve.rs, item 4) proves the problem infeasible. Runs at
-    /// most once: from `after_lp` before the root's strong branching, or, when the
-    /// root's relaxation failed and it was branched blindly, from `run` after it.
-    /// Only with the presolve on (`presolve_passes > 0`).
-    fn probing_refutes_open_root(&mut self) -> bool {
-        if std::mem::replace(&mut self.probed, true) {
+    /// At the root, when its heuristics left no incumbent: probing the binaries
+    /// (src/milp/presolve.rs, items 4 and 5). Returns whether the root is done: probing
+    /// proved the problem infeasible, or (with `may_restart`) its hull fixed at least
+    /// [`HULL_MIN_FIXED`](super::super::presolve::HULL_MIN_FIXED) of the free integer
+    /// columns, and the narrowed box is left in `restart` for `solve_min` to start over
+    /// from. Runs at most once: from `process` before the root's strong branching, or,
+    /// when the root's relaxation failed and it was branched blindly, from `run` after
+    /// it. Only with the presolve on (`presolve_passes > 0`).
+    ///
+    /// The restart is for problems without objective, whose presolve does not probe:
+    /// there the search usually ends at the root's heuristics, before probing pays, and
+    /// where it does not, the fixings decide the search (door-puzzle1-t14-feas: 96
+    /// nodes before, 1 after; docs/milp.md).
+    fn probing_stops_open_root(&mut self) -> bool {
+        if std::mem::replace(&mut self.probed, true)
+            || self.incumbent.is_some()
+            || self.timed_out
+            || self.s.presolve_passes == 0
+        {
             return false;
         }
-        self.incumbent.is_none()
-            && !self.timed_out
-            && self.s.presolve_passes > 0
-            && probe_proves_infeasible(
-                self.p,
-                &self.root_lo,
-                &self.root_hi,
-                &Deadline::new(self.clock, self.s.time_limit),
-            )
+        let deadline = Deadline::new(self.clock, self.s.time_limit);
+        let mode = if self.may_restart {
+            Probing::Hull
+        } else {
+            Probing::Verdict
+        };
+        let from = (&self.root_lo[..], &self.root_hi[..]);
+        match probe(self.p, from.0, from.1, &deadline, mode) {
+            None => true,
+            Some((lo, hi)) if self.may_restart && fixes_enough(self.p, from, (&lo, &hi)) => {
+                self.restart = Some((lo, hi));
+                true
+            }
+            Some(_) => false,
+        }
     }
 
     /// Continue the plunge with `n` unless its bound is in the worse half of the gap
@@ -813,7 +864,7 @@ impl<'a> Search<'a> {
         }
         // Probing before the root's strong branching, which it can spare an infeasible
         // problem; it only reads, so a feasible problem's search is unchanged.
-        if node.depth == 0 && self.probing_refutes_open_root() {
+        if node.depth == 0 && self.probing_stops_open_root() {
             return Vec::new();
         }
         node.bound = bound;
