@@ -22,25 +22,27 @@
 //!    between its sides proves the problem infeasible (`4y + 4z ∈ [−3, −2]`), which
 //!    branching alone cannot when the variables are unbounded.
 //!
-//! 4. *Probing for infeasibility* ([`probe`] with [`Probing::Verdict`], on problems
-//!    without objective; called by the branch
-//!    and bound at the root when the root's heuristics found no incumbent, before its
-//!    strong branching: on the suite's feasible problems it cost 6–30 ms, more than
-//!    many whole solves, so it runs only where the search would otherwise start).
-//!    Each binary still free is fixed to 0 and to 1 in turn and the rows propagated
-//!    from it (the worklist of [`propagate_from`](super::propagate::propagate_from),
-//!    which logs the columns it moves, so a probe costs the bounds it touches, not
-//!    the number of columns); a side whose propagation empties
-//!    the box is impossible, so the binary takes the other value, and the next
-//!    binaries are probed in the narrowed box. When both sides of a binary are
-//!    impossible the problem is infeasible. This is how the suite's infeasible STL
-//!    problems (T = 14: the targets cannot all be reached) are proven at the root
-//!    instead of after 7–765 nodes. Only that verdict is used: the fixings found on
-//!    the way are dropped, so a feasible problem is solved exactly as without
-//!    probing. (Applying them measured mixed on the suite, 134 → 176 nodes on
-//!    multi-target-t15-l1, and would change every closed loop of the paper.) At most
-//!    three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped by the
-//!    time limit.
+//! 4. *Probing at an open root* ([`probe`], on problems without objective; called by
+//!    the branch and bound at the root when the root's heuristics found no incumbent,
+//!    before its strong branching: on the suite's feasible problems it cost 6–30 ms,
+//!    more than many whole solves, so it runs only where the search would otherwise
+//!    start). Each binary still free is fixed to 0 and to 1 in turn and the rows
+//!    propagated from it (the worklist of
+//!    [`propagate_from`](super::propagate::propagate_from), which logs the columns it
+//!    moves, so a probe costs the bounds it touches, not the number of columns); a side
+//!    whose propagation empties the box is impossible, so the binary takes the other
+//!    value, and the next binaries are probed in the narrowed box. When both sides of a
+//!    binary are impossible the problem is infeasible. This is how the suite's
+//!    infeasible STL problems (T = 14: the targets cannot all be reached) are proven at
+//!    the root instead of after 7–765 nodes. The probes keep the hull of item 5, and
+//!    when they fixed at least [`HULL_MIN_FIXED`] of the free integer columns
+//!    ([`fixes_enough`]) the search starts over, once, on the narrowed problem,
+//!    presolved again (door-puzzle1-t14-feas, infeasible: 96 nodes before, 2 after;
+//!    door-puzzle1-t15-feas 118 → 9; docs/milp.md). Below that fraction only the
+//!    verdict is used and a feasible problem is solved exactly as without probing:
+//!    without the rule the restart sent door-puzzle2-t30-feas from 82 nodes to 14,880.
+//!    At most three rounds over the binaries, skipped above [`PROBE_WORK`] and stopped
+//!    by the time limit.
 //! 5. *Probing's hull* ([`probe_presolve`], on problems with an objective, after
 //!    items 1–3): the same probes, whose results are kept. A binary with an
 //!    impossible side is fixed, and when both sides are possible every bound becomes
@@ -61,8 +63,8 @@
 //!    multi-target-t15-l1 (141 → 79 nodes) and 69 of the 78 of stepping-stones-t10-l1
 //!    (31 → 1 node), and took the 24 instances solved with and without it from 1.31×
 //!    to 0.99× Gurobi's time (geometric mean, docs/milp.md). Problems without
-//!    objective keep item 4 only: their search usually ends at the root's heuristics,
-//!    before probing would pay.
+//!    objective probe only as item 4 says: their search usually ends at the root's
+//!    heuristics, before probing would pay.
 //!
 //! The presolved problem has exactly the feasible set of the input (within the box
 //! relaxation tolerance), so solutions map back unchanged.
