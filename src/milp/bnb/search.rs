@@ -651,7 +651,7 @@ impl<'a> Search<'a> {
     /// The restart is for problems without objective, whose presolve does not probe:
     /// there the search usually ends at the root's heuristics, before probing pays, and
     /// where it does not, the fixings decide the search (door-puzzle1-t14-feas: 96
-    /// nodes before, 1 after; docs/milp.md).
+    /// nodes before, 2 after, both roots counted; docs/milp.md).
     fn probing_stops_open_root(&mut self) -> bool {
         if std::mem::replace(&mut self.probed, true)
             || self.incumbent.is_some()
@@ -863,7 +863,8 @@ impl<'a> Search<'a> {
             }
         }
         // Probing before the root's strong branching, which it can spare an infeasible
-        // problem; it only reads, so a feasible problem's search is unchanged.
+        // problem. Unless it asks for a restart it only reads, so a feasible problem's
+        // search is unchanged.
         if node.depth == 0 && self.probing_stops_open_root() {
             return Vec::new();
         }
