@@ -34,13 +34,14 @@
 //!   [`SimplexOutcome::Failed`] and the caller solves the node with Clarabel instead;
 //! * against dual degeneracy (LPs whose costs are mostly zero, as the Σ‖u‖₁ STL planning
 //!   problems', stalled for 20,000 zero-length dual steps): after 1000 degenerate pivots
-//!   in a row the nonbasic costs are perturbed by `[1, 2) · 5e-7 (1 + |c_j|)` towards
-//!   dual feasibility (Koberstein 2005, §6.2.2.3; HiGHS does the same from the start),
-//!   and a reduced cost that drifts to the wrong side of a column's only finite bound
-//!   by at most `1e-6 (1 + |c_j|)` is zeroed by shifting the cost instead of sending
-//!   the column to an artificial bound. Once the perturbed problem is optimal the real
-//!   costs come back and the run continues from that basis without either, so every
-//!   answer is the real LP's;
+//!   in a row (50 once a run of the same solver has perturbed, on a problem with costs:
+//!   [`dual::PERTURB_AGAIN`]) the nonbasic costs are perturbed by
+//!   `[1, 2) · 5e-7 (1 + |c_j|)` towards dual feasibility (Koberstein 2005, §6.2.2.3;
+//!   HiGHS does the same from the start), and a reduced cost that drifts to the wrong
+//!   side of a column's only finite bound by at most `1e-6 (1 + |c_j|)` is zeroed by
+//!   shifting the cost instead of sending the column to an artificial bound. Once the
+//!   perturbed problem is optimal the real costs come back and the run continues from
+//!   that basis without either, so every answer is the real LP's;
 //! * the dual objective grows monotonically, so a node whose objective passes the
 //!   caller's cutoff stops early with [`SimplexOutcome::Cutoff`] (not while costs are
 //!   perturbed or shifted: that objective bounds the perturbed problem only);
@@ -220,6 +221,8 @@ pub struct DualSimplex {
     perturbed: Vec<(usize, f64)>,
     /// Consecutive degenerate pivots after which a run perturbs the costs.
     perturb_after: usize,
+    /// The same once a run of this solver has perturbed them ([`dual::PERTURB_AGAIN`]).
+    perturb_again: usize,
     /// Pivots of the last solve.
     pub iterations: usize,
     /// Cost perturbations over this solver's life (a statistic).
@@ -267,6 +270,7 @@ impl DualSimplex {
                 cost[j] += c;
             }
         }
+        let has_cost = cost.iter().any(|&c| c != 0.0);
         let mut lo: Vec<f64> = p.vars.iter().map(|v| v.lower).collect();
         let mut hi: Vec<f64> = p.vars.iter().map(|v| v.upper).collect();
         lo.extend(p.rows.iter().map(|r| r.lower));
@@ -305,6 +309,11 @@ impl DualSimplex {
             artificial_bound: ARTIFICIAL,
             perturbed: Vec::new(),
             perturb_after: dual::PERTURB_AFTER,
+            perturb_again: if has_cost {
+                dual::PERTURB_AGAIN
+            } else {
+                dual::PERTURB_AFTER
+            },
             iterations: 0,
             perturbations: 0,
             restores_by_updates: 0,
@@ -641,6 +650,7 @@ impl DualSimplex {
     /// [`dual::PERTURB_AFTER`] degenerate ones.
     fn perturb_after_first_pivot(&mut self) {
         self.perturb_after = 0;
+        self.perturb_again = 0;
     }
 
     /// Take the LU's hypersparse solve paths whatever the basis size.

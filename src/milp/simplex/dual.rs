@@ -636,7 +636,12 @@ impl DualSimplex {
             } else {
                 degenerate + 1
             };
-            if may_perturb && degenerate >= self.perturb_after && !perturbed_costs {
+            let after = if self.perturbations > 0 {
+                self.perturb_again
+            } else {
+                self.perturb_after
+            };
+            if may_perturb && degenerate >= after && !perturbed_costs {
                 perturbed_costs = true;
                 self.perturb();
             }
@@ -867,6 +872,17 @@ const SELECT_BREAKPOINTS: usize = 8;
 /// T ≥ 20: 20,000 pivots, then Clarabel); shorter ones are ordinary, and perturbing
 /// them measured worse on the suite (node counts up on 24 of 88 instances at 50).
 pub(super) const PERTURB_AFTER: usize = 1000;
+/// [`PERTURB_AFTER`] once a run of the same solver (one branch and bound's) has
+/// perturbed, on a problem with a nonzero cost: its later relaxations are as
+/// degenerate, and each would otherwise spend its first thousand pivots stalling. On
+/// stepping-stones-t30-l1 the strong-branching LPs took 1,212–1,535 pivots each (HiGHS
+/// warm-started: 1–515); the Σ‖u‖₁ suite's 44 instances (2026-12-24, one solve each,
+/// the builds alternating): geometric mean 1.09 → 1.05× Gurobi, random-multitarget-s1-t30
+/// 8.3 → 3.3 s, multi-target-t20 7.6 → 5.5 s, and the instances at the 10 s limit search
+/// 20–50× the nodes (stepping-stones-t25 126 → 5,847). Problems without objective keep
+/// [`PERTURB_AFTER`]: every step of theirs is degenerate, and perturbing changes which
+/// vertex they reach (door-puzzle1-t30-feas 16 → 269 nodes at 50).
+pub(super) const PERTURB_AGAIN: usize = 50;
 /// Largest reduced-cost error (relative to `1 + |c_j|`) removed by a cost shift.
 const SHIFT_MAX: f64 = 1e-6;
 /// Relative size of a cost perturbation (HiGHS's base is 5e-7).

@@ -549,3 +549,25 @@ fn a_pivot_cap_stops_the_solve_and_lifting_it_concludes() {
         o => panic!("{o:?}"),
     }
 }
+
+/// After a perturbed run, a solver perturbs its later degenerate runs after
+/// [`dual::PERTURB_AGAIN`] pivots on a problem with costs, and keeps
+/// [`dual::PERTURB_AFTER`] on one without (every step of which is degenerate).
+#[test]
+fn perturbing_again_sooner_only_with_costs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut p = random_lp(&mut rng);
+    assert!(p.objective.iter().any(|&(_, c)| c != 0.0));
+    let s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    assert_eq!(
+        (s.perturb_after, s.perturb_again),
+        (dual::PERTURB_AFTER, dual::PERTURB_AGAIN)
+    );
+    assert!(dual::PERTURB_AGAIN < dual::PERTURB_AFTER);
+    p.objective.clear();
+    let s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
+    assert_eq!(
+        (s.perturb_after, s.perturb_again),
+        (dual::PERTURB_AFTER, dual::PERTURB_AFTER)
+    );
+}
