@@ -16,6 +16,16 @@ fn solve(p: &MilpProblem, s: BnbSettings) -> riskstl::milp::MilpSolution {
     BranchAndBound::new(s).solve(p, None).unwrap()
 }
 
+/// The first MPC step of the full STL suite's instance `name`.
+fn suite_first_step(name: &str) -> MilpProblem {
+    let inst = Set::Full
+        .instances()
+        .into_iter()
+        .find(|i| i.name() == name)
+        .unwrap();
+    first_step_of(&inst.scenario_json())
+}
+
 /// `a + b = 1`, `x ∈ [0, 10]`; `a = 1` forces `x ≥ 6` and (with `b = 0`) `x ≤ 5`;
 /// `b = 1` forces the same pair. By hand: each of the two integer points empties `x`,
 /// so the problem is infeasible, while the relaxation at `a = b = 1/2` is feasible
@@ -81,12 +91,7 @@ fn suite_infeasible_instances_at_the_root() {
         "multi-target-t14-l1",
         "either-or-t14-feas",
     ] {
-        let inst = Set::Full
-            .instances()
-            .into_iter()
-            .find(|i| i.name() == name)
-            .unwrap();
-        let p = first_step_of(&inst.scenario_json());
+        let p = suite_first_step(name);
         let s = solve(&p, BnbSettings::default());
         assert_eq!(s.status, SolveStatus::Infeasible, "{name}");
         assert!(s.nodes <= 1, "{name}: {s:?}");
@@ -121,12 +126,7 @@ fn feasibility_problems_restart_on_probings_hull() {
         ("door-puzzle1-t15-feas", SolveStatus::Optimal, 20),
         ("stepping-stones-t10-feas", SolveStatus::Optimal, 3),
     ] {
-        let inst = Set::Full
-            .instances()
-            .into_iter()
-            .find(|i| i.name() == name)
-            .unwrap();
-        let p = first_step_of(&inst.scenario_json());
+        let p = suite_first_step(name);
         let s = solve(&p, BnbSettings::default());
         assert_eq!(s.status, status, "{name}: {s:?}");
         if status == SolveStatus::Optimal {

@@ -563,7 +563,7 @@ fn perturbing_again_sooner_only_with_costs() {
         (s.perturb_after, s.perturb_again),
         (dual::PERTURB_AFTER, dual::PERTURB_AGAIN)
     );
-    assert!(dual::PERTURB_AGAIN < dual::PERTURB_AFTER);
+    const { assert!(dual::PERTURB_AGAIN < dual::PERTURB_AFTER) };
     p.objective.clear();
     let s = DualSimplex::new(&p, SimplexSettings::default()).unwrap();
     assert_eq!(
