@@ -421,22 +421,14 @@ impl DualSimplex {
         }
     }
 
-    /// Column `j` of `[A  −I]`: structural from the CSC arrays, logical from `logical`.
-    fn column(&self, j: usize) -> &[(usize, f64)] {
-        if j < self.n {
-            &self.col_idx[self.col_start[j]..self.col_start[j + 1]]
-        } else {
-            &self.logical[j - self.n..=j - self.n]
-        }
-    }
-
     /// Reach the basis of `w` from the current one by eta updates, one per column that
     /// is basic in `w` only, when there are at most [`PIVOT_INTO_MAX`] of them (a node
     /// of the same tree usually differs in a few): each replaces, among the positions
     /// whose column is not basic in `w`, the one with the largest entry of its FTRAN.
     /// `false` when the bases differ more, the eta file would pass [`REFACTOR`], or a
-    /// pivot is below [`PIVOT_INTO_TOL`] of its column or 1e-9 (the head is then partly
-    /// moved, and [`set_basis`](Self::set_basis) factorises afresh).
+    /// pivot is below [`PIVOT_INTO_TOL`] of its column or 1e-9, or an update fails its
+    /// determinant check (the head is then partly moved, and
+    /// [`set_basis`](Self::set_basis) factorises afresh).
     fn pivot_into(&mut self, w: &WarmStart) -> bool {
         let entering: Vec<usize> = w
             .basis
@@ -459,9 +451,11 @@ impl DualSimplex {
         let mut nz = Vec::new();
         for &q in &entering {
             alpha.iter_mut().for_each(|a| *a = 0.0);
-            for &(i, a) in self.column(q) {
-                alpha[i] += a;
+            let a = column_of(&self.col_idx, &self.col_start, &self.logical, self.n, q);
+            for &(i, v) in a {
+                alpha[i] += v;
             }
+            self.lu.keep_spike(a);
             self.lu.ftran(&mut alpha);
             let big = alpha.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let Some((k, r)) = leaving
@@ -480,7 +474,12 @@ impl DualSimplex {
             }
             nz.clear();
             nz.extend((0..self.m).filter(|&i| alpha[i] != 0.0));
-            self.lu.update(r, &alpha, &nz);
+            let a = column_of(&self.col_idx, &self.col_start, &self.logical, self.n, q);
+            self.lu.update(r, &alpha, &nz, a);
+            if self.lu.due() {
+                // A Forrest–Tomlin update failed its check: factorise afresh.
+                return false;
+            }
             leaving.swap_remove(k);
             let out = self.head[r];
             self.pos[out] = NONE;
@@ -656,6 +655,22 @@ impl DualSimplex {
     /// Take the LU's hypersparse solve paths whatever the basis size.
     fn force_sparse_solves(&mut self) {
         self.lu.force_sparse = true;
+    }
+}
+
+/// Column `j` of `[A  −I]` from the parts of a [`DualSimplex`]: structural from the
+/// CSC arrays, logical from `logical` (a free function, for borrows beside its LU).
+fn column_of<'a>(
+    col_idx: &'a [(usize, f64)],
+    col_start: &[usize],
+    logical: &'a [(usize, f64)],
+    n: usize,
+    j: usize,
+) -> &'a [(usize, f64)] {
+    if j < n {
+        &col_idx[col_start[j]..col_start[j + 1]]
+    } else {
+        &logical[j - n..=j - n]
     }
 }
 

@@ -556,9 +556,11 @@ impl DualSimplex {
                 return RunEnd::Infeasible;
             };
             col.clear();
-            for &(i, a) in self.column(q) {
-                col.add(i, a);
+            let a = super::column_of(&self.col_idx, &self.col_start, &self.logical, self.n, q);
+            for &(i, v) in a {
+                col.add(i, v);
             }
+            self.lu.keep_spike(a);
             col.ftran(&mut self.lu);
             let (ac, ar) = (col.v[r], alpha[q]);
             if (ac - ar).abs() > 1e-7 * (1.0 + ac.abs()) || ac.abs() < 1e-11 {
@@ -622,7 +624,8 @@ impl DualSimplex {
                 self.artificial[q] = false;
                 self.n_artificial -= 1;
             }
-            self.lu.update(r, &col.v, &col.nz);
+            let a = super::column_of(&self.col_idx, &self.col_start, &self.logical, self.n, q);
+            self.lu.update(r, &col.v, &col.nz, a);
             // Position `r` (now `q`) is among them: `col[r] = ac ≠ 0`.
             self.track(infeasible, &col.nz);
             if self.lu.due() {

@@ -1,4 +1,4 @@
-//! Sparse LU factorisation of a simplex basis with product-form (eta) updates.
+//! Sparse LU factorisation of a simplex basis with Forrest–Tomlin or product-form updates.
 //!
 //! The basis `B` (m × m, its columns given by *basis position*) is factorised by right-
 //! looking Gaussian elimination with Markowitz pivoting and threshold partial pivoting
@@ -24,9 +24,18 @@
 //! instead of `O(m)`: hypersparse solves for a simplex loop that keeps index lists.
 //!
 //! A basis change at position `r` with entering column `a` (whose FTRAN is `α = B^{-1} a`)
-//! is recorded as an eta matrix `E = I + (α − e_r) e_rᵀ`, `B' = B E`, so `B'^{-1} = E^{-1}
-//! B^{-1}` (the product form of the inverse, Dantzig & Orchard-Hays 1954). The caller
-//! refactorises after a number of updates.
+//! is, on a basis of [`HYPER_MIN_ROWS`] rows or more, a Forrest–Tomlin update (Forrest &
+//! Tomlin 1972; Suhl & Suhl 1993; see [`Ft`]): the column of `U` of `r`'s step becomes
+//! the spike `R L⁻¹ a`, which the FTRAN of `a` leaves behind ([`BasisLu::keep_spike`]),
+//! and a row eta `R_t` eliminates the step's old row. Both are about as sparse as `a` on
+//! the nearly triangular MPC and planning bases, where the product form's eta column
+//! `B⁻¹ a` is 40–50% full. On smaller bases, where every solve is dense and the `O(m)`
+//! sweeps cost more than the eta file, it is the eta matrix `E = I + (α − e_r) e_rᵀ`,
+//! `B' = B E`, `B'^{-1} = E^{-1} B^{-1}` (the product form of the inverse, Dantzig &
+//! Orchard-Hays 1954): Forrest–Tomlin there measured 2–3.5% more time a pivot on the
+//! STL planning suite (docs/milp.md, 2026-12-25). The caller refactorises after a number
+//! of updates, or at once when a Forrest–Tomlin update fails its determinant check
+//! ([`FT_CHECK`]).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -60,6 +69,10 @@ const HYPER: usize = 10;
 const HYPER_MIN_ROWS: usize = 1000;
 /// Most eta updates on a basis of [`HYPER_MIN_ROWS`] rows or more (see [`BasisLu::due`]).
 const REFACTOR_MAX: usize = 256;
+/// A Forrest–Tomlin update's new diagonal `d` must equal the simplex pivot times the
+/// replaced diagonal (`det B' = α_r det B`) to this relative tolerance; else the
+/// factorisation is due at once.
+const FT_CHECK: f64 = 1e-8;
 /// "None" marker.
 const NONE: usize = usize::MAX;
 
@@ -222,7 +235,12 @@ impl Active {
     }
 }
 
-/// One eta matrix of the product form: position, pivot, other entries.
+/// The updates since the factorisation, one line each in `lines` and `rlines`.
+///
+/// Product form: position `pos`, pivot `piv`, the eta column's other entries in `lines`
+/// (by position); `rlines` empty. Forrest–Tomlin: the replaced basis position `pos`,
+/// the new diagonal entry of `U` `piv`, the new column of `U` in `lines` (by row, the
+/// row of `pos` apart) and the row eta's multipliers in `rlines` (by row).
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Etas {
     pos: Vec<usize>,
@@ -230,6 +248,7 @@ struct Etas {
     /// Name of each update (see [`Mark`]).
     name: Vec<u64>,
     lines: Lines,
+    rlines: Lines,
 }
 
 /// Names handed out by this process to factorisations and eta updates (see [`Mark`]).
@@ -292,10 +311,65 @@ pub(super) struct BasisLu {
     /// line of `lcol`, `lrow`, `ucol` and `urow`, ascending.
     steps: SolveSteps,
     etas: Etas,
+    /// Forrest–Tomlin state (see [`Ft`]).
+    ft: Ft,
     work: Vec<f64>,
     active: Active,
     /// Name of the factorisation (see [`Mark`]).
     name: u64,
+}
+
+/// The Forrest–Tomlin update (Forrest & Tomlin 1972; Suhl & Suhl 1993), used on bases of
+/// [`HYPER_MIN_ROWS`] rows or more (the tests force it on small ones). Replacing basis position
+/// `p` by column `a` replaces the column of `U` of `p`'s step by the spike
+/// `s = R L⁻¹ a` (`R` the row etas so far), moves that step, row and column, to the end
+/// of the order, and eliminates the row's entries right of the old place by a row eta
+/// `R_t = I − e_r μᵀ` (`μ` solves `μᵀ U_after = (row r of U)_after`). A position keeps
+/// its row for good, so only the order and the columns change, and both only by
+/// appending: the base steps keep their place and are marked `dead` when replaced, the
+/// appended steps (update `t` is step `m + t`, its column line `t` of the eta file) are
+/// listed in `tail` in order. The eliminated entries are not deleted: they sit in
+/// columns earlier in the order than their row's step, where the solves read them
+/// only after the row's value is final (FTRAN, backwards) or not yet computed and zero
+/// (BTRAN, forwards, the tail by dot products). Truncating undoes updates from the
+/// end ([`Ft::undo`]), and replaying applies recorded ones: no numerics are recomputed.
+///
+/// The spike stays about as sparse as `a` where `L` is nearly empty (the planning and
+/// MPC bases, nearly triangular), while a product-form eta column, `B⁻¹ a`, is as dense
+/// as the inverse of the dynamics chain in `U` (40–50% on door-puzzle1-t30).
+///
+/// The sparse solves ([`BasisLu::ftran_sparse`], [`BasisLu::btran_sparse`]) take the
+/// same steps over the depth-first reaches of `L` and of the live steps of `U`; the
+/// row etas and the tail are applied entry by entry. The multipliers `μ` of an update
+/// are found over the reach of row `r` in `U`'s rows.
+#[derive(Clone, Debug, Default)]
+struct Ft {
+    /// Whether this factorisation takes Forrest–Tomlin updates (else product form).
+    on: bool,
+    /// Base steps replaced by an update.
+    dead: Vec<bool>,
+    /// Updates whose appended step is live, in the order.
+    tail: Vec<usize>,
+    /// Step owning each basis position (base `k < m`, appended `m + t`).
+    owner: Vec<usize>,
+    /// Per update: the step it replaced and that step's index in `tail` (NONE: base).
+    undo: Vec<(usize, usize)>,
+    /// First update whose new diagonal failed the determinant check ([`FT_CHECK`]):
+    /// the factorisation is due from there on. NONE: none.
+    bad: usize,
+    /// The next FTRAN keeps its spike ([`BasisLu::keep_spike`]).
+    keep: bool,
+    /// The mark at which `spike` was kept (taken by the next update), and the column
+    /// it was kept for (a copy: the update compares it with its column).
+    kept: Option<Mark>,
+    kept_for: Vec<(usize, f64)>,
+    /// The spike (by rows, zero outside `spike_nz`) and the rows where it may be
+    /// nonzero, each once.
+    spike: Vec<f64>,
+    spike_nz: Vec<usize>,
+    /// Scratch: the multipliers (by rows), tail values.
+    mu: Vec<f64>,
+    side: Vec<f64>,
 }
 
 /// See [`BasisLu::steps`].
@@ -403,6 +477,8 @@ impl BasisLu {
         self.etas.piv.clear();
         self.etas.name.clear();
         self.etas.lines.clear();
+        self.etas.rlines.clear();
+        self.ft.on = false;
         self.prow.clear();
         self.pcol.clear();
         self.diag.clear();
@@ -596,6 +672,21 @@ impl BasisLu {
             .build(&self.lcol, &self.lrow, &self.ucol, &self.urow, &self.diag);
         self.work.clear();
         self.work.resize(m, 0.0);
+        let on = m >= self.hyper_min_rows();
+        let ft = &mut self.ft;
+        ft.on = on;
+        ft.dead.clear();
+        ft.dead.resize(m, false);
+        ft.spike.clear();
+        ft.spike.resize(m, 0.0);
+        ft.spike_nz.clear();
+        ft.tail.clear();
+        ft.owner.clear();
+        ft.owner.extend_from_slice(&self.step_of_col);
+        ft.undo.clear();
+        ft.bad = NONE;
+        ft.keep = false;
+        ft.kept = None;
         Ok(())
     }
 
@@ -695,13 +786,18 @@ impl BasisLu {
         self.etas.pos.len()
     }
 
-    /// Whether the eta file is due for a factorisation. Below [`HYPER_MIN_ROWS`] rows:
-    /// after [`REFACTOR`](super::REFACTOR) updates. On larger bases the eta columns are
-    /// short beside `L` and `U` (the 1000-step scenario LP: about 1% of a 9,962-row
-    /// factorisation each), so the file grows until it holds as many nonzeros as `L` and
-    /// `U` together, or [`REFACTOR_MAX`] updates.
+    /// Whether the eta file is due for a factorisation: at once after an update failed
+    /// its determinant check ([`FT_CHECK`]); below [`HYPER_MIN_ROWS`] rows after
+    /// [`REFACTOR`](super::REFACTOR) updates. On larger bases the updates are short
+    /// beside `L` and `U` (product-form eta columns on the 1000-step scenario LP were
+    /// about 1% of a 9,962-row factorisation each; spikes and row etas are shorter), so
+    /// the file grows until it holds as many nonzeros as `L` and `U` together, or
+    /// [`REFACTOR_MAX`] updates.
     pub(super) fn due(&self) -> bool {
         let k = self.updates();
+        if self.ft.on && self.ft.bad != NONE {
+            return true;
+        }
         if k < super::REFACTOR {
             return false;
         }
@@ -729,14 +825,24 @@ impl BasisLu {
         if !self.holds(mark) {
             return false;
         }
+        if self.ft.on {
+            for t in (k..self.updates()).rev() {
+                self.ft_undo(t);
+            }
+            if self.ft.bad != NONE && self.ft.bad >= k {
+                self.ft.bad = NONE;
+            }
+        }
         let e = &mut self.etas;
         e.pos.truncate(k);
         e.piv.truncate(k);
         e.name.truncate(k);
-        let end = e.lines.start[k];
-        e.lines.start.truncate(k + 1);
-        e.lines.idx.truncate(end);
-        e.lines.val.truncate(end);
+        for l in [&mut e.lines, &mut e.rlines] {
+            let end = l.start[k];
+            l.start.truncate(k + 1);
+            l.idx.truncate(end);
+            l.val.truncate(end);
+        }
         true
     }
 
@@ -748,18 +854,22 @@ impl BasisLu {
             return None;
         }
         let (k, e) = (base.count, &self.etas);
-        let a = e.lines.start[k];
+        let from = |l: &Lines| {
+            let a = l.start[k];
+            Lines {
+                start: l.start[k..].iter().map(|&s| s - a).collect(),
+                idx: l.idx[a..].to_vec(),
+                val: l.val[a..].to_vec(),
+            }
+        };
         Some(EtaSuffix {
             base,
             etas: Etas {
                 pos: e.pos[k..].to_vec(),
                 piv: e.piv[k..].to_vec(),
                 name: e.name[k..].to_vec(),
-                lines: Lines {
-                    start: e.lines.start[k..].iter().map(|&s| s - a).collect(),
-                    idx: e.lines.idx[a..].to_vec(),
-                    val: e.lines.val[a..].to_vec(),
-                },
+                lines: from(&e.lines),
+                rlines: from(&e.rlines),
             },
         })
     }
@@ -771,16 +881,22 @@ impl BasisLu {
         if !self.truncate(suffix.base) {
             return false;
         }
+        let first = self.updates();
         let (e, add) = (&mut self.etas, &suffix.etas);
-        let a = e.lines.idx.len();
         e.pos.extend_from_slice(&add.pos);
         e.piv.extend_from_slice(&add.piv);
         e.name.extend_from_slice(&add.name);
-        e.lines.idx.extend_from_slice(&add.lines.idx);
-        e.lines.val.extend_from_slice(&add.lines.val);
-        e.lines
-            .start
-            .extend(add.lines.start[1..].iter().map(|&l| a + l));
+        for (l, more) in [(&mut e.lines, &add.lines), (&mut e.rlines, &add.rlines)] {
+            let a = l.idx.len();
+            l.idx.extend_from_slice(&more.idx);
+            l.val.extend_from_slice(&more.val);
+            l.start.extend(more.start[1..].iter().map(|&s| a + s));
+        }
+        if self.ft.on {
+            for t in first..self.updates() {
+                self.ft_apply(t);
+            }
+        }
         true
     }
 
@@ -797,22 +913,14 @@ impl BasisLu {
         (
             self.lcol.nnz(),
             self.urow.nnz() + self.diag.len(),
-            self.etas.lines.nnz() + self.etas.pos.len(),
+            self.etas.lines.nnz() + self.etas.rlines.nnz() + self.etas.pos.len(),
         )
     }
 
     /// Solve `L U v = b` in place, `b` indexed by rows, except that a step with an empty
     /// `ucol` line is left undivided by its pivot ([`SolveSteps::ucol_empty`] is owed).
     fn solve_lu_owing(&self, b: &mut [f64]) {
-        for &k in &self.steps.lcol {
-            let x = b[self.prow[k]];
-            if x != 0.0 {
-                let (idx, val) = self.lcol.line(k);
-                for (&i, &l) in idx.iter().zip(val) {
-                    b[i] -= l * x;
-                }
-            }
-        }
+        self.solve_l(b);
         for &k in self.steps.ucol.iter().rev() {
             let r = self.prow[k];
             let x = b[r];
@@ -844,19 +952,15 @@ impl BasisLu {
         // Steps whose U row is empty pass nothing on: their division can wait until
         // the steps before them are done.
         self.steps.urow_empty.pay(w, &self.diag, |k| self.prow[k]);
-        for &k in self.steps.lrow.iter().rev() {
-            let y = w[self.prow[k]];
-            if y != 0.0 {
-                let (idx, val) = self.lrow.line(k);
-                for (&i, &l) in idx.iter().zip(val) {
-                    w[i] -= l * y;
-                }
-            }
-        }
+        self.solve_lt(w);
     }
 
     /// Solve `B z = b` in place (`b` indexed by rows on entry, by basis positions on exit).
     pub(super) fn ftran(&mut self, b: &mut [f64]) {
+        if self.ft.on && (self.updates() > 0 || self.ft.keep) {
+            self.ftran_ft(b);
+            return;
+        }
         self.solve_lu_owing(b);
         let mut w = std::mem::take(&mut self.work);
         w.resize(self.m, 0.0);
@@ -873,6 +977,7 @@ impl BasisLu {
             .pay(&mut w, &self.diag, |k| self.pcol[k]);
         b.copy_from_slice(&w[..b.len()]);
         self.work = w;
+        // Product-form etas (none in Forrest–Tomlin form, which took the branch above).
         for (e, &r) in self.etas.pos.iter().enumerate() {
             let zr = b[r] / self.etas.piv[e];
             b[r] = zr;
@@ -887,6 +992,11 @@ impl BasisLu {
 
     /// Solve `Bᵀ y = c` in place (`c` indexed by basis positions on entry, rows on exit).
     pub(super) fn btran(&mut self, c: &mut [f64]) {
+        if self.ft.on && self.updates() > 0 {
+            self.btran_ft(c);
+            return;
+        }
+        // Product-form etas, last first: position r takes a dot product with the eta.
         for e in (0..self.etas.pos.len()).rev() {
             let r = self.etas.pos[e];
             let (idx, val) = self.etas.lines.line(e);
@@ -909,11 +1019,393 @@ impl BasisLu {
         self.work = w;
     }
 
+    /// Row of basis position `p` (fixed under Forrest–Tomlin updates).
+    fn row_of(&self, p: usize) -> usize {
+        self.prow[self.step_of_col[p]]
+    }
+
+    /// `b ← L⁻¹ b` (dense, by the steps with a nonempty `lcol` line).
+    fn solve_l(&self, b: &mut [f64]) {
+        for &k in &self.steps.lcol {
+            let x = b[self.prow[k]];
+            if x != 0.0 {
+                let (idx, val) = self.lcol.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    b[i] -= l * x;
+                }
+            }
+        }
+    }
+
+    /// `w ← L⁻ᵀ w` (dense, by the steps with a nonempty `lrow` line, last first).
+    fn solve_lt(&self, w: &mut [f64]) {
+        for &k in self.steps.lrow.iter().rev() {
+            let y = w[self.prow[k]];
+            if y != 0.0 {
+                let (idx, val) = self.lrow.line(k);
+                for (&i, &l) in idx.iter().zip(val) {
+                    w[i] -= l * y;
+                }
+            }
+        }
+    }
+
+    /// `b ← R L⁻¹ b` (by rows): the part of a Forrest–Tomlin FTRAN before `U`.
+    fn solve_l_r(&self, b: &mut [f64]) {
+        self.solve_l(b);
+        self.r_forward(b, |_| {});
+    }
+
+    /// `b ← R b`, the row etas first to last; `wrote(row)` for each row changed.
+    fn r_forward(&self, b: &mut [f64], mut wrote: impl FnMut(usize)) {
+        for t in 0..self.etas.pos.len() {
+            let (idx, val) = self.etas.rlines.line(t);
+            if idx.is_empty() {
+                continue;
+            }
+            let mut s = 0.0;
+            for (&i, &mu) in idx.iter().zip(val) {
+                s += mu * b[i];
+            }
+            if s != 0.0 {
+                let r = self.row_of(self.etas.pos[t]);
+                b[r] -= s;
+                wrote(r);
+            }
+        }
+    }
+
+    /// The tail's part of the U solve, backwards: each appended step's value into
+    /// `side` (last step first), its spike subtracted from `b`; `wrote(row)` for each
+    /// entry subtracted.
+    fn tail_back(&self, b: &mut [f64], side: &mut Vec<f64>, mut wrote: impl FnMut(usize)) {
+        side.clear();
+        for &t in self.ft.tail.iter().rev() {
+            let r = self.row_of(self.etas.pos[t]);
+            let v = b[r] / self.etas.piv[t];
+            side.push(v);
+            if v != 0.0 {
+                let (idx, val) = self.etas.lines.line(t);
+                for (&i, &u) in idx.iter().zip(val) {
+                    b[i] -= u * v;
+                    wrote(i);
+                }
+            }
+        }
+    }
+
+    /// The tail's part of the transposed U solve, after the base steps: each appended
+    /// step's row from its right-hand side in `side` (tail order) by a dot product with
+    /// its spike, rows not yet computed reading 0; `wrote(row)` for each nonzero.
+    fn tail_dots(&self, c: &mut [f64], side: &[f64], mut wrote: impl FnMut(usize)) {
+        for &t in &self.ft.tail {
+            c[self.row_of(self.etas.pos[t])] = 0.0;
+        }
+        for (&t, &g) in self.ft.tail.iter().zip(side) {
+            let (idx, val) = self.etas.lines.line(t);
+            let mut s = g;
+            for (&i, &u) in idx.iter().zip(val) {
+                s -= u * c[i];
+            }
+            let r = self.row_of(self.etas.pos[t]);
+            c[r] = s / self.etas.piv[t];
+            if s != 0.0 {
+                wrote(r);
+            }
+        }
+    }
+
+    /// `c ← Rᵀ c`, the row etas last first; `wrote(row)` for each entry changed.
+    fn r_backward(&self, c: &mut [f64], mut wrote: impl FnMut(usize)) {
+        for t in (0..self.etas.pos.len()).rev() {
+            let (idx, val) = self.etas.rlines.line(t);
+            if idx.is_empty() {
+                continue;
+            }
+            let y = c[self.row_of(self.etas.pos[t])];
+            if y != 0.0 {
+                for (&i, &mu) in idx.iter().zip(val) {
+                    c[i] -= mu * y;
+                    wrote(i);
+                }
+            }
+        }
+    }
+
+    /// The dense solve by the live base steps of `U` with a nonempty line: backwards
+    /// by columns, or (`transposed`) forwards by rows; values left at their rows.
+    fn live_u(&self, b: &mut [f64], transposed: bool) {
+        let one = |b: &mut [f64], g: &Lines, k: usize| {
+            let r = self.prow[k];
+            let x = b[r];
+            if x != 0.0 && !self.ft.dead[k] {
+                let v = x / self.diag[k];
+                b[r] = v;
+                let (idx, val) = g.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    b[i] -= u * v;
+                }
+            }
+        };
+        if transposed {
+            for &k in &self.steps.urow {
+                one(b, &self.urow, k);
+            }
+        } else {
+            for &k in self.steps.ucol.iter().rev() {
+                one(b, &self.ucol, k);
+            }
+        }
+    }
+
+    /// [`ftran`](Self::ftran) after Forrest–Tomlin updates.
+    fn ftran_ft(&mut self, b: &mut [f64]) {
+        self.solve_l_r(b);
+        if self.ft.keep {
+            self.ft.keep = false;
+            self.ft.spike.copy_from_slice(&b[..self.m]);
+            self.ft.spike_nz.clear();
+            self.ft
+                .spike_nz
+                .extend((0..self.m).filter(|&i| b[i] != 0.0));
+            self.ft.kept = Some(self.mark());
+        }
+        // U, backwards: the appended steps first (they come last in the order). Their
+        // values are final when read, and kept aside: earlier columns may still hold
+        // eliminated entries in their rows.
+        let mut side = std::mem::take(&mut self.ft.side);
+        self.tail_back(b, &mut side, |_| {});
+        self.live_u(b, false);
+        let mut w = std::mem::take(&mut self.work);
+        w.resize(self.m, 0.0);
+        for (&r, &c) in self.prow.iter().zip(&self.pcol) {
+            w[c] = b[r];
+        }
+        self.steps
+            .ucol_empty
+            .pay(&mut w, &self.diag, |k| self.pcol[k]);
+        // The replaced base steps' positions were written above; the tail overwrites.
+        for (&t, &v) in self.ft.tail.iter().rev().zip(&side) {
+            w[self.etas.pos[t]] = v;
+        }
+        b.copy_from_slice(&w[..b.len()]);
+        self.work = w;
+        self.ft.side = side;
+    }
+
+    /// [`btran`](Self::btran) after Forrest–Tomlin updates.
+    fn btran_ft(&mut self, c: &mut [f64]) {
+        let mut w = std::mem::take(&mut self.work);
+        w.resize(self.m, 0.0);
+        for (k, &r) in self.prow.iter().enumerate() {
+            w[r] = c[self.pcol[k]];
+        }
+        // The tail's right-hand sides, before the base steps write into their rows.
+        let mut side = std::mem::take(&mut self.ft.side);
+        side.clear();
+        for &t in &self.ft.tail {
+            side.push(w[self.row_of(self.etas.pos[t])]);
+        }
+        // Uᵀ forwards over the live base steps.
+        self.live_u(&mut w, true);
+        self.steps
+            .urow_empty
+            .pay(&mut w, &self.diag, |k| self.prow[k]);
+        self.tail_dots(&mut w, &side, |_| {});
+        self.ft.side = side;
+        self.r_backward(&mut w, |_| {});
+        self.solve_lt(&mut w);
+        c.copy_from_slice(&w[..c.len()]);
+        self.work = w;
+    }
+
+    /// The Forrest–Tomlin update replacing position `p` by `column` (see [`Ft`]);
+    /// `pivot` is the simplex pivot `(B⁻¹ a)_p`, checked against the new diagonal.
+    fn update_ft(&mut self, p: usize, pivot: f64, column: &[(usize, f64)]) {
+        let m = self.m;
+        let t = self.updates();
+        let kept = self.ft.kept.take() == Some(self.mark()) && self.ft.kept_for == column;
+        if !kept || cfg!(debug_assertions) {
+            let mut fresh = vec![0.0; m];
+            for &(i, v) in column {
+                if i < m {
+                    fresh[i] += v;
+                }
+            }
+            self.solve_l_r(&mut fresh);
+            if kept {
+                debug_assert!(
+                    fresh
+                        .iter()
+                        .zip(&self.ft.spike)
+                        .all(|(a, b)| (a - b).abs() <= 1e-9 * (1.0 + a.abs())),
+                    "the kept spike is not the column's"
+                );
+            } else {
+                self.ft.spike_nz.clear();
+                self.ft.spike_nz.extend((0..m).filter(|&i| fresh[i] != 0.0));
+                self.ft.spike = fresh;
+            }
+        }
+        let k_old = self.ft.owner[p];
+        let r = self.row_of(p);
+        let old_diag = if k_old < m {
+            self.diag[k_old]
+        } else {
+            self.etas.piv[k_old - m]
+        };
+        // μ over the live steps after `k_old`, in order: μᵀ U_after = (row r of U)_after.
+        let mut w = std::mem::take(&mut self.ft.mu);
+        w.resize(m, 0.0);
+        let mut d = self.ft.spike[r];
+        let mut order = Vec::new();
+        let tail_from = if k_old < m {
+            // Base steps by rows, forwards: w starts as row r (urow line of k_old) and
+            // each μ_k passes −μ_k (row k of U) on. Keys of dead columns point to tail
+            // rows, which are zeroed below before the tail reads them. Only the steps
+            // reachable from row r by the rows of U (Gilbert & Peierls), k_old first.
+            self.reach(Which::Urow, &[r], true);
+            order = std::mem::take(&mut self.dfs_order);
+            let (idx, val) = self.urow.line(k_old);
+            for (&i, &u) in idx.iter().zip(val) {
+                w[i] = u;
+            }
+            for &k in order.iter().filter(|&&k| k != k_old) {
+                let row = self.prow[k];
+                let x = w[row];
+                if x == 0.0 || self.ft.dead[k] {
+                    continue;
+                }
+                let mu = x / self.diag[k];
+                if mu.abs() <= DROP {
+                    w[row] = 0.0;
+                    continue;
+                }
+                w[row] = mu;
+                self.etas.rlines.push(row, mu);
+                d -= mu * self.ft.spike[row];
+                let (idx, val) = self.urow.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    w[i] -= u * mu;
+                }
+            }
+            for &u in &self.ft.tail {
+                w[self.prow[self.step_of_col[self.etas.pos[u]]]] = 0.0;
+            }
+            0
+        } else {
+            1 + self
+                .ft
+                .tail
+                .iter()
+                .position(|&x| x == k_old - m)
+                .unwrap_or(NONE - 1)
+        };
+        // The tail by dot products with its columns (row r's entry is U_rj).
+        for &u in self.ft.tail.get(tail_from..).unwrap_or(&[]) {
+            let (idx, val) = self.etas.lines.line(u);
+            let (mut urj, mut dot) = (0.0, 0.0);
+            for (&i, &v) in idx.iter().zip(val) {
+                if i == r {
+                    urj = v;
+                } else {
+                    dot += w[i] * v;
+                }
+            }
+            let mu = (urj - dot) / self.etas.piv[u];
+            if mu != 0.0 && mu.abs() > DROP {
+                let row = self.prow[self.step_of_col[self.etas.pos[u]]];
+                w[row] = mu;
+                self.etas.rlines.push(row, mu);
+                d -= mu * self.ft.spike[row];
+            }
+        }
+        self.etas.rlines.close();
+        // Back to zero: the base rows after k_old (reached) and the tail rows.
+        for &k in &order {
+            w[self.prow[k]] = 0.0;
+        }
+        if k_old < m {
+            self.dfs_order = order;
+        }
+        let (ridx, _) = self.etas.rlines.line(t);
+        for &i in ridx {
+            w[i] = 0.0;
+        }
+        self.ft.mu = w;
+        for &i in &self.ft.spike_nz {
+            let v = self.ft.spike[i];
+            if i != r && v.abs() > DROP {
+                self.etas.lines.push(i, v);
+            }
+        }
+        self.etas.lines.close();
+        let expect = pivot * old_diag;
+        let scale = d.abs().max(expect.abs());
+        let ok = d.is_finite() && (d - expect).abs() <= FT_CHECK * scale && scale > 0.0;
+        if !ok && self.ft.bad == NONE {
+            self.ft.bad = t;
+        }
+        self.etas.pos.push(p);
+        self.etas.piv.push(d);
+        self.etas.name.push(fresh_name());
+        self.ft_apply(t);
+    }
+
+    /// Keep the spike `R L⁻¹ a` of the next FTRAN, whose right-hand side is `column`
+    /// (`a`), for the [`update`](Self::update) by the same column before any other
+    /// update (Forrest–Tomlin; no effect in product form). The update recomputes the
+    /// spike otherwise.
+    pub(super) fn keep_spike(&mut self, column: &[(usize, f64)]) {
+        self.ft.keep = self.ft.on;
+        self.ft.kept = None;
+        self.ft.kept_for.clear();
+        self.ft.kept_for.extend_from_slice(column);
+    }
+
+    /// Make update `t` (recorded in the eta file) the current step of its position.
+    fn ft_apply(&mut self, t: usize) {
+        let m = self.m;
+        let ft = &mut self.ft;
+        let p = self.etas.pos[t];
+        let k_old = ft.owner[p];
+        if k_old < m {
+            ft.dead[k_old] = true;
+            ft.undo.push((k_old, NONE));
+        } else {
+            // A live appended step is always in the tail.
+            let at = ft.tail.iter().position(|&x| x == k_old - m);
+            let at = at.unwrap_or(ft.tail.len());
+            if at < ft.tail.len() {
+                ft.tail.remove(at);
+            }
+            ft.undo.push((k_old, at));
+        }
+        ft.tail.push(t);
+        ft.owner[p] = m + t;
+    }
+
+    /// Undo update `t`, the last one applied.
+    fn ft_undo(&mut self, t: usize) {
+        let ft = &mut self.ft;
+        let Some((k_old, at)) = ft.undo.pop() else {
+            return;
+        };
+        debug_assert_eq!(ft.tail.last(), Some(&t));
+        ft.tail.pop();
+        if at == NONE {
+            ft.dead[k_old] = false;
+        } else {
+            ft.tail.insert(at, k_old - self.m);
+        }
+        ft.owner[self.etas.pos[t]] = k_old;
+    }
+
     /// The steps reachable from the steps of rows `start` in the graph of `lines` (an edge
     /// from step k to the step of every row in line k), in topological order, into
     /// `self.dfs_order` (Gilbert & Peierls 1988: the nonzero pattern of a triangular
     /// solve with a sparse right-hand side).
-    fn reach(&mut self, lines: Which, start: &[usize]) {
+    fn reach(&mut self, lines: Which, start: &[usize], live_only: bool) {
         let m = self.prow.len();
         if self.dfs_seen.len() != self.m {
             self.dfs_seen.clear();
@@ -935,7 +1427,7 @@ impl BasisLu {
         self.dfs_order.clear();
         for &r in start {
             let k0 = self.step_of_row[r];
-            if k0 >= m || self.dfs_seen[k0] == stamp {
+            if k0 >= m || self.dfs_seen[k0] == stamp || (live_only && self.ft.dead[k0]) {
                 continue;
             }
             self.dfs_seen[k0] = stamp;
@@ -947,7 +1439,7 @@ impl BasisLu {
                     let i = g.idx[*p];
                     *p += 1;
                     let t = self.step_of_row[i];
-                    if t < m && self.dfs_seen[t] != stamp {
+                    if t < m && self.dfs_seen[t] != stamp && !(live_only && self.ft.dead[t]) {
                         self.dfs_seen[t] = stamp;
                         self.dfs_stack.push((t, g.start[t]));
                         pushed = true;
@@ -964,6 +1456,59 @@ impl BasisLu {
         self.dfs_order.reverse();
     }
 
+    /// Move the entries of `c` listed in `nz` from their basis positions to their rows
+    /// (a position keeps its row under Forrest–Tomlin updates); `nz` becomes the rows.
+    fn positions_to_rows(&mut self, c: &mut [f64], nz: &mut [usize]) {
+        let mut moved = std::mem::take(&mut self.moved);
+        moved.clear();
+        for &p in nz.iter() {
+            moved.push(c[p]);
+            c[p] = 0.0;
+        }
+        for (q, &v) in nz.iter_mut().zip(&moved) {
+            let r = self.row_of(*q);
+            c[r] = v;
+            *q = r;
+        }
+        self.moved = moved;
+    }
+
+    /// The triangular solve by `lines` (`L` or `U` by columns, `Uᵀ` or `Lᵀ` by rows)
+    /// over the reach of the rows `nz`, in topological order (the live steps only when
+    /// `live_only`), each value left at its step's row and divided by the pivot for `U`;
+    /// the steps reached in `dfs_order`.
+    fn over_reach(&mut self, b: &mut [f64], nz: &[usize], lines: Which, live_only: bool) {
+        self.reach(lines, nz, live_only);
+        let (g, divide) = match lines {
+            Which::Lcol => (&self.lcol, false),
+            Which::Ucol => (&self.ucol, true),
+            Which::Urow => (&self.urow, true),
+            Which::Lrow => (&self.lrow, false),
+        };
+        for &k in &self.dfs_order {
+            let r = self.prow[k];
+            let mut x = b[r];
+            if x != 0.0 {
+                if divide {
+                    x /= self.diag[k];
+                    b[r] = x;
+                }
+                let (idx, val) = g.line(k);
+                for (&i, &u) in idx.iter().zip(val) {
+                    b[i] -= u * x;
+                }
+            }
+        }
+    }
+
+    /// `c ← L⁻ᵀ c` over the reach of the rows `nz` in `L`'s rows; `nz` becomes the rows
+    /// reached.
+    fn lt_over_reach(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
+        self.over_reach(c, nz, Which::Lrow, false);
+        nz.clear();
+        nz.extend(self.dfs_order.iter().map(|&k| self.prow[k]));
+    }
+
     /// [`BasisLu::ftran`] for a sparse right-hand side: `nz` lists (each once) the rows
     /// where `b` may be nonzero on entry and, on exit, the basis positions where the result may be
     /// nonzero (every nonzero is listed, each once; some listed entries may be zero).
@@ -977,36 +1522,19 @@ impl BasisLu {
             nz.extend((0..m).filter(|&i| b[i] != 0.0));
             return;
         }
-        // L: in topological order of the reach of the nonzero rows.
-        self.reach(Which::Lcol, nz);
-        let order = std::mem::take(&mut self.dfs_order);
-        for &k in &order {
-            let x = b[self.prow[k]];
-            if x != 0.0 {
-                let (idx, val) = self.lcol.line(k);
-                for (&i, &l) in idx.iter().zip(val) {
-                    b[i] -= l * x;
-                }
-            }
+        if self.ft.on && (self.updates() > 0 || self.ft.keep) {
+            self.ftran_sparse_ft(b, nz);
+            return;
         }
+        // Product form only below HYPER_MIN_ROWS, where the dense solve ran above.
+        debug_assert_eq!(self.updates(), 0);
+        // L: in topological order of the reach of the nonzero rows.
+        self.over_reach(b, nz, Which::Lcol, false);
         // U: from the rows reached by L.
         nz.clear();
-        nz.extend(order.iter().map(|&k| self.prow[k]));
-        self.dfs_order = order;
-        self.reach(Which::Ucol, nz);
+        nz.extend(self.dfs_order.iter().map(|&k| self.prow[k]));
+        self.over_reach(b, nz, Which::Ucol, false);
         let order = std::mem::take(&mut self.dfs_order);
-        for &k in &order {
-            let r = self.prow[k];
-            let x = b[r];
-            if x != 0.0 {
-                let v = x / self.diag[k];
-                b[r] = v;
-                let (idx, val) = self.ucol.line(k);
-                for (&i, &u) in idx.iter().zip(val) {
-                    b[i] -= u * v;
-                }
-            }
-        }
         // Rows to positions.
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
@@ -1016,38 +1544,13 @@ impl BasisLu {
             b[r] = 0.0;
         }
         nz.clear();
-        // All false between calls (each solve clears the marks it set).
-        if self.nz_mark.len() != m {
-            self.nz_mark.clear();
-            self.nz_mark.resize(m, false);
-        }
         for (&k, &v) in order.iter().zip(&moved) {
             let c = self.pcol[k];
             b[c] = v;
             nz.push(c);
-            self.nz_mark[c] = true;
         }
         self.moved = moved;
         self.dfs_order = order;
-        // Etas.
-        for (e, &r) in self.etas.pos.iter().enumerate() {
-            if b[r] == 0.0 {
-                continue;
-            }
-            let zr = b[r] / self.etas.piv[e];
-            b[r] = zr;
-            let (idx, val) = self.etas.lines.line(e);
-            for (&i, &a) in idx.iter().zip(val) {
-                b[i] -= a * zr;
-                if !self.nz_mark[i] {
-                    self.nz_mark[i] = true;
-                    nz.push(i);
-                }
-            }
-        }
-        for &i in nz.iter() {
-            self.nz_mark[i] = false;
-        }
     }
 
     /// [`BasisLu::btran`] for a sparse right-hand side: `nz` lists (each once) the basis
@@ -1061,76 +1564,129 @@ impl BasisLu {
             nz.extend((0..m).filter(|&i| c[i] != 0.0));
             return;
         }
+        if self.ft.on && self.updates() > 0 {
+            self.btran_sparse_ft(c, nz);
+            return;
+        }
+        debug_assert_eq!(self.updates(), 0);
+        self.positions_to_rows(c, nz);
+        // Uᵀ forward, then Lᵀ backward, each over its reach.
+        self.over_reach(c, nz, Which::Urow, false);
+        nz.clear();
+        nz.extend(self.dfs_order.iter().map(|&k| self.prow[k]));
+        self.lt_over_reach(c, nz);
+    }
+
+    /// Mark row or position `i` in `nz_mark`, listing it in `nz` if it was not.
+    fn list(nz_mark: &mut [bool], nz: &mut Vec<usize>, i: usize) {
+        if !nz_mark[i] {
+            nz_mark[i] = true;
+            nz.push(i);
+        }
+    }
+
+    /// [`ftran_sparse`](Self::ftran_sparse) after Forrest–Tomlin updates: `L` and `U`
+    /// over their reaches (`U`'s over the live steps), the row etas and the tail's
+    /// spikes entry by entry.
+    fn ftran_sparse_ft(&mut self, b: &mut [f64], nz: &mut Vec<usize>) {
+        let m = self.m;
         // All false between calls (each solve clears the marks it set).
         if self.nz_mark.len() != m {
             self.nz_mark.clear();
             self.nz_mark.resize(m, false);
         }
-        for &p in nz.iter() {
-            self.nz_mark[p] = true;
+        self.over_reach(b, nz, Which::Lcol, false);
+        let mut mark = std::mem::take(&mut self.nz_mark);
+        nz.clear();
+        for &k in &self.dfs_order {
+            Self::list(&mut mark, nz, self.prow[k]);
         }
-        // Etas, last first: position r takes a dot product with the eta's entries.
-        for e in (0..self.etas.pos.len()).rev() {
-            let r = self.etas.pos[e];
-            let (idx, val) = self.etas.lines.line(e);
-            let mut s = c[r];
-            for (&i, &a) in idx.iter().zip(val) {
-                s -= a * c[i];
+        // R: row etas read the rows listed so far and write their row.
+        self.r_forward(b, |r| Self::list(&mut mark, nz, r));
+        if self.ft.keep {
+            self.ft.keep = false;
+            for &i in &self.ft.spike_nz {
+                self.ft.spike[i] = 0.0;
             }
-            if s != 0.0 && !self.nz_mark[r] {
-                self.nz_mark[r] = true;
-                nz.push(r);
+            for &i in nz.iter() {
+                self.ft.spike[i] = b[i];
             }
-            c[r] = s / self.etas.piv[e];
+            self.ft.spike_nz.clear();
+            self.ft.spike_nz.extend_from_slice(nz);
+            self.ft.kept = Some(self.mark());
         }
-        for &p in nz.iter() {
-            self.nz_mark[p] = false;
-        }
-        // Positions to rows.
+        // The tail, backwards (as in ftran_ft).
+        let mut side = std::mem::take(&mut self.ft.side);
+        self.tail_back(b, &mut side, |i| Self::list(&mut mark, nz, i));
+        // The live base steps of U over their reach.
+        self.over_reach(b, nz, Which::Ucol, true);
+        let order = std::mem::take(&mut self.dfs_order);
+        // Rows to positions: every row written is listed, reached or a tail row.
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
-        for &p in nz.iter() {
-            moved.push(c[p]);
-            c[p] = 0.0;
-        }
-        for (q, &p) in nz.iter_mut().zip(&moved) {
-            let r = self.prow[self.step_of_col[*q]];
-            c[r] = p;
-            *q = r;
-        }
-        self.moved = moved;
-        // Uᵀ forward, then Lᵀ backward, each over its reach.
-        self.reach(Which::Urow, nz);
-        let order = std::mem::take(&mut self.dfs_order);
         for &k in &order {
             let r = self.prow[k];
-            let x = c[r];
-            if x != 0.0 {
-                let v = x / self.diag[k];
-                c[r] = v;
-                let (idx, val) = self.urow.line(k);
-                for (&i, &u) in idx.iter().zip(val) {
-                    c[i] -= u * v;
-                }
-            }
+            moved.push(b[r]);
+            b[r] = 0.0;
+        }
+        for &i in nz.iter() {
+            b[i] = 0.0;
+            mark[i] = false;
+        }
+        // The replaced steps' rows, where U's columns may still hold eliminated entries.
+        for &t in &self.ft.tail {
+            b[self.row_of(self.etas.pos[t])] = 0.0;
         }
         nz.clear();
-        nz.extend(order.iter().map(|&k| self.prow[k]));
-        self.dfs_order = order;
-        self.reach(Which::Lrow, nz);
-        let order = std::mem::take(&mut self.dfs_order);
-        for &k in &order {
-            let y = c[self.prow[k]];
-            if y != 0.0 {
-                let (idx, val) = self.lrow.line(k);
-                for (&i, &l) in idx.iter().zip(val) {
-                    c[i] -= l * y;
-                }
-            }
+        for (&k, &v) in order.iter().zip(&moved) {
+            Self::list(&mut mark, nz, self.pcol[k]);
+            b[self.pcol[k]] = v;
         }
-        nz.clear();
-        nz.extend(order.iter().map(|&k| self.prow[k]));
+        for (&t, &v) in self.ft.tail.iter().rev().zip(&side) {
+            let p = self.etas.pos[t];
+            Self::list(&mut mark, nz, p);
+            b[p] = v;
+        }
+        for &i in nz.iter() {
+            mark[i] = false;
+        }
+        self.nz_mark = mark;
+        self.moved = moved;
         self.dfs_order = order;
+        self.ft.side = side;
+    }
+
+    /// [`btran_sparse`](Self::btran_sparse) after Forrest–Tomlin updates (the steps of
+    /// [`btran_ft`](Self::btran_ft) over the reaches, as in `ftran_sparse_ft`).
+    fn btran_sparse_ft(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
+        let m = self.m;
+        if self.nz_mark.len() != m {
+            self.nz_mark.clear();
+            self.nz_mark.resize(m, false);
+        }
+        self.positions_to_rows(c, nz);
+        let mut side = std::mem::take(&mut self.ft.side);
+        side.clear();
+        for &t in &self.ft.tail {
+            side.push(c[self.row_of(self.etas.pos[t])]);
+        }
+        // Uᵀ forwards over the live base steps reached.
+        self.over_reach(c, nz, Which::Urow, true);
+        let mut mark = std::mem::take(&mut self.nz_mark);
+        nz.clear();
+        for &k in &self.dfs_order {
+            Self::list(&mut mark, nz, self.prow[k]);
+        }
+        // The tail by dot products, then Rᵀ.
+        self.tail_dots(c, &side, |r| Self::list(&mut mark, nz, r));
+        self.ft.side = side;
+        self.r_backward(c, |i| Self::list(&mut mark, nz, i));
+        for &i in nz.iter() {
+            mark[i] = false;
+        }
+        self.nz_mark = mark;
+        // Lᵀ backwards over its reach.
+        self.lt_over_reach(c, nz);
     }
 
     /// Whether a sparse solve takes the dense path: a small basis, a right-hand side with
@@ -1154,9 +1710,23 @@ impl BasisLu {
         HYPER_MIN_ROWS
     }
 
-    /// Record the replacement of basis position `r` by a column with FTRAN `alpha`,
-    /// whose nonzeros are all among the positions `nz`.
-    pub(super) fn update(&mut self, r: usize, alpha: &[f64], nz: &[usize]) {
+    /// Record the replacement of basis position `r` by `column` (row, value), whose
+    /// FTRAN is `alpha` with its nonzeros all among the positions `nz`: a Forrest–Tomlin
+    /// update (see [`Ft`]) on a basis of [`HYPER_MIN_ROWS`] rows or more, else a
+    /// product-form eta `E = I + (α − e_r) e_rᵀ`. A Forrest–Tomlin update whose
+    /// determinant check fails makes the factorisation [`due`](Self::due) at once.
+    pub(super) fn update(
+        &mut self,
+        r: usize,
+        alpha: &[f64],
+        nz: &[usize],
+        column: &[(usize, f64)],
+    ) {
+        if self.ft.on {
+            self.update_ft(r, alpha[r], column);
+            return;
+        }
+        self.etas.rlines.close();
         for &i in nz {
             let a = alpha[i];
             if i != r && a.abs() > DROP {
@@ -1578,25 +2148,43 @@ mod tests {
             };
             lu.factor(&cols).unwrap();
             check_sparse(&mut lu, m, &mut rng);
-            // And through eta updates.
+            // And through Forrest–Tomlin updates, half of them replacing one of three
+            // positions again (appended steps replaced), half keeping the spike of a
+            // sparse FTRAN; checked after each.
             let mut done = 0;
-            while done < 10 {
-                let r = rng.below(m);
+            while done < 12 {
+                let r = if rng.unif() < 0.5 {
+                    rng.below(3)
+                } else {
+                    rng.below(m)
+                };
                 let newcol = vec![(rng.below(m), 1.0), (rng.below(m), -0.5)];
                 let mut alpha = vec![0.0; m];
+                let mut nz = Vec::new();
                 for &(i, v) in &newcol {
+                    if alpha[i] == 0.0 {
+                        nz.push(i);
+                    }
                     alpha[i] += v;
                 }
-                lu.ftran(&mut alpha);
+                if rng.unif() < 0.5 {
+                    lu.keep_spike(&newcol);
+                    lu.ftran_sparse(&mut alpha, &mut nz, 0.0);
+                } else {
+                    lu.ftran(&mut alpha);
+                    nz = (0..m).collect();
+                }
                 if alpha[r].abs() < 0.1 {
                     continue;
                 }
-                lu.update(r, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
+                lu.update(r, &alpha, &nz, &newcol);
+                assert!(!lu.due(), "m={m}: the determinant check failed");
                 cols[r] = newcol;
                 done += 1;
+                check_sparse(&mut lu, m, &mut rng);
+                check_solves(&mut lu, &cols, &mut rng);
             }
-            check_sparse(&mut lu, m, &mut rng);
-            check_solves(&mut lu, &cols, &mut rng);
+            assert!(lu.etas.rlines.nnz() > 0 || m < 20, "m={m}: no row eta");
         }
     }
 
@@ -1623,7 +2211,7 @@ mod tests {
             alpha[i] = v;
         }
         lu.ftran(&mut alpha);
-        lu.update(1, &alpha, &(0..alpha.len()).collect::<Vec<_>>());
+        lu.update(1, &alpha, &(0..alpha.len()).collect::<Vec<_>>(), &newcol);
         assert_eq!(lu.updates(), 1);
         cols[1] = newcol;
         let b = dense(&cols);
@@ -1656,7 +2244,7 @@ mod tests {
             lu.ftran(&mut alpha);
             // The simplex only pivots on entries of a safe size.
             if alpha[r].abs() >= 0.1 {
-                lu.update(r, &alpha, &(0..m).collect::<Vec<_>>());
+                lu.update(r, &alpha, &(0..m).collect::<Vec<_>>(), &newcol);
                 cols[r] = newcol;
                 return;
             }
