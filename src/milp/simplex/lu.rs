@@ -352,6 +352,8 @@ struct Ft {
     tail: Vec<usize>,
     /// Step owning each basis position (base `k < m`, appended `m + t`).
     owner: Vec<usize>,
+    /// Per update: the row of its position (`row_of(pos[t])`, read by every solve).
+    row: Vec<usize>,
     /// Per update: the step it replaced and that step's index in `tail` (NONE: base).
     undo: Vec<(usize, usize)>,
     /// First update whose new diagonal failed the determinant check ([`FT_CHECK`]):
@@ -681,6 +683,7 @@ impl BasisLu {
         ft.spike.resize(m, 0.0);
         ft.spike_nz.clear();
         ft.tail.clear();
+        ft.row.clear();
         ft.owner.clear();
         ft.owner.extend_from_slice(&self.step_of_col);
         ft.undo.clear();
@@ -1068,7 +1071,7 @@ impl BasisLu {
                 s += mu * b[i];
             }
             if s != 0.0 {
-                let r = self.row_of(self.etas.pos[t]);
+                let r = self.ft.row[t];
                 b[r] -= s;
                 wrote(r);
             }
@@ -1081,8 +1084,12 @@ impl BasisLu {
     fn tail_back(&self, b: &mut [f64], side: &mut Vec<f64>, mut wrote: impl FnMut(usize)) {
         side.clear();
         for &t in self.ft.tail.iter().rev() {
-            let r = self.row_of(self.etas.pos[t]);
-            let v = b[r] / self.etas.piv[t];
+            let x = b[self.ft.row[t]];
+            if x == 0.0 {
+                side.push(0.0);
+                continue;
+            }
+            let v = x / self.etas.piv[t];
             side.push(v);
             if v != 0.0 {
                 let (idx, val) = self.etas.lines.line(t);
@@ -1099,7 +1106,7 @@ impl BasisLu {
     /// its spike, rows not yet computed reading 0; `wrote(row)` for each nonzero.
     fn tail_dots(&self, c: &mut [f64], side: &[f64], mut wrote: impl FnMut(usize)) {
         for &t in &self.ft.tail {
-            c[self.row_of(self.etas.pos[t])] = 0.0;
+            c[self.ft.row[t]] = 0.0;
         }
         for (&t, &g) in self.ft.tail.iter().zip(side) {
             let (idx, val) = self.etas.lines.line(t);
@@ -1107,7 +1114,7 @@ impl BasisLu {
             for (&i, &u) in idx.iter().zip(val) {
                 s -= u * c[i];
             }
-            let r = self.row_of(self.etas.pos[t]);
+            let r = self.ft.row[t];
             c[r] = s / self.etas.piv[t];
             if s != 0.0 {
                 wrote(r);
@@ -1122,7 +1129,7 @@ impl BasisLu {
             if idx.is_empty() {
                 continue;
             }
-            let y = c[self.row_of(self.etas.pos[t])];
+            let y = c[self.ft.row[t]];
             if y != 0.0 {
                 for (&i, &mu) in idx.iter().zip(val) {
                     c[i] -= mu * y;
@@ -1135,25 +1142,28 @@ impl BasisLu {
     /// The dense solve by the live base steps of `U` with a nonempty line: backwards
     /// by columns, or (`transposed`) forwards by rows; values left at their rows.
     fn live_u(&self, b: &mut [f64], transposed: bool) {
-        let one = |b: &mut [f64], g: &Lines, k: usize| {
-            let r = self.prow[k];
-            let x = b[r];
-            if x != 0.0 && !self.ft.dead[k] {
-                let v = x / self.diag[k];
-                b[r] = v;
-                let (idx, val) = g.line(k);
-                for (&i, &u) in idx.iter().zip(val) {
-                    b[i] -= u * v;
-                }
-            }
-        };
         if transposed {
             for &k in &self.steps.urow {
-                one(b, &self.urow, k);
+                self.live_u_step(b, &self.urow, k);
             }
         } else {
             for &k in self.steps.ucol.iter().rev() {
-                one(b, &self.ucol, k);
+                self.live_u_step(b, &self.ucol, k);
+            }
+        }
+    }
+
+    /// Step `k` of [`live_u`](Self::live_u) by its line of `g`.
+    #[inline(always)]
+    fn live_u_step(&self, b: &mut [f64], g: &Lines, k: usize) {
+        let r = self.prow[k];
+        let x = b[r];
+        if x != 0.0 && !self.ft.dead[k] {
+            let v = x / self.diag[k];
+            b[r] = v;
+            let (idx, val) = g.line(k);
+            for (&i, &u) in idx.iter().zip(val) {
+                b[i] -= u * v;
             }
         }
     }
@@ -1163,11 +1173,17 @@ impl BasisLu {
         self.solve_l_r(b);
         if self.ft.keep {
             self.ft.keep = false;
-            self.ft.spike.copy_from_slice(&b[..self.m]);
-            self.ft.spike_nz.clear();
-            self.ft
-                .spike_nz
-                .extend((0..self.m).filter(|&i| b[i] != 0.0));
+            let ft = &mut self.ft;
+            for &i in &ft.spike_nz {
+                ft.spike[i] = 0.0;
+            }
+            ft.spike_nz.clear();
+            for (i, &v) in b[..self.m].iter().enumerate() {
+                if v != 0.0 {
+                    ft.spike[i] = v;
+                    ft.spike_nz.push(i);
+                }
+            }
             self.ft.kept = Some(self.mark());
         }
         // U, backwards: the appended steps first (they come last in the order). Their
@@ -1204,7 +1220,7 @@ impl BasisLu {
         let mut side = std::mem::take(&mut self.ft.side);
         side.clear();
         for &t in &self.ft.tail {
-            side.push(w[self.row_of(self.etas.pos[t])]);
+            side.push(w[self.ft.row[t]]);
         }
         // Uᵀ forwards over the live base steps.
         self.live_u(&mut w, true);
@@ -1290,7 +1306,7 @@ impl BasisLu {
                 }
             }
             for &u in &self.ft.tail {
-                w[self.prow[self.step_of_col[self.etas.pos[u]]]] = 0.0;
+                w[self.ft.row[u]] = 0.0;
             }
             0
         } else {
@@ -1314,7 +1330,7 @@ impl BasisLu {
             }
             let mu = (urj - dot) / self.etas.piv[u];
             if mu != 0.0 && mu.abs() > DROP {
-                let row = self.prow[self.step_of_col[self.etas.pos[u]]];
+                let row = self.ft.row[u];
                 w[row] = mu;
                 self.etas.rlines.push(row, mu);
                 d -= mu * self.ft.spike[row];
@@ -1366,8 +1382,11 @@ impl BasisLu {
     /// Make update `t` (recorded in the eta file) the current step of its position.
     fn ft_apply(&mut self, t: usize) {
         let m = self.m;
-        let ft = &mut self.ft;
         let p = self.etas.pos[t];
+        let row = self.row_of(p);
+        let ft = &mut self.ft;
+        debug_assert_eq!(ft.row.len(), t);
+        ft.row.push(row);
         let k_old = ft.owner[p];
         if k_old < m {
             ft.dead[k_old] = true;
@@ -1393,6 +1412,7 @@ impl BasisLu {
         };
         debug_assert_eq!(ft.tail.last(), Some(&t));
         ft.tail.pop();
+        ft.row.pop();
         if at == NONE {
             ft.dead[k_old] = false;
         } else {
@@ -1635,7 +1655,7 @@ impl BasisLu {
         }
         // The replaced steps' rows, where U's columns may still hold eliminated entries.
         for &t in &self.ft.tail {
-            b[self.row_of(self.etas.pos[t])] = 0.0;
+            b[self.ft.row[t]] = 0.0;
         }
         nz.clear();
         for (&k, &v) in order.iter().zip(&moved) {
@@ -1668,7 +1688,7 @@ impl BasisLu {
         let mut side = std::mem::take(&mut self.ft.side);
         side.clear();
         for &t in &self.ft.tail {
-            side.push(c[self.row_of(self.etas.pos[t])]);
+            side.push(c[self.ft.row[t]]);
         }
         // Uᵀ forwards over the live base steps reached.
         self.over_reach(c, nz, Which::Urow, true);
