@@ -474,7 +474,6 @@ impl DualSimplex {
             }
             nz.clear();
             nz.extend((0..self.m).filter(|&i| alpha[i] != 0.0));
-            let a = column_of(&self.col_idx, &self.col_start, &self.logical, self.n, q);
             self.lu.update(r, &alpha, &nz, a);
             if self.lu.due() {
                 // A Forrest–Tomlin update failed its check: factorise afresh.

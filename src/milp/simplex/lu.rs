@@ -1289,7 +1289,7 @@ impl BasisLu {
             for &k in order.iter().filter(|&&k| k != k_old) {
                 let row = self.prow[k];
                 let x = w[row];
-                if x == 0.0 || self.ft.dead[k] {
+                if x == 0.0 {
                     continue;
                 }
                 let mu = x / self.diag[k];
@@ -1310,15 +1310,12 @@ impl BasisLu {
             }
             0
         } else {
-            1 + self
-                .ft
-                .tail
-                .iter()
-                .position(|&x| x == k_old - m)
-                .unwrap_or(NONE - 1)
+            // A live appended step is always in the tail: μ covers the steps after it.
+            let at = self.ft.tail.iter().position(|&x| x == k_old - m);
+            at.map_or(self.ft.tail.len(), |i| i + 1)
         };
         // The tail by dot products with its columns (row r's entry is U_rj).
-        for &u in self.ft.tail.get(tail_from..).unwrap_or(&[]) {
+        for &u in &self.ft.tail[tail_from..] {
             let (idx, val) = self.etas.lines.line(u);
             let (mut urj, mut dot) = (0.0, 0.0);
             for (&i, &v) in idx.iter().zip(val) {
@@ -1476,6 +1473,14 @@ impl BasisLu {
         self.dfs_order.reverse();
     }
 
+    /// The marks of `nz_mark` (all false between calls: each solve clears the marks it
+    /// set), taken out for a solve to hand back, sized to the basis.
+    fn take_marks(&mut self) -> Vec<bool> {
+        let mut mark = std::mem::take(&mut self.nz_mark);
+        mark.resize(self.m, false);
+        mark
+    }
+
     /// Move the entries of `c` listed in `nz` from their basis positions to their rows
     /// (a position keeps its row under Forrest–Tomlin updates); `nz` becomes the rows.
     fn positions_to_rows(&mut self, c: &mut [f64], nz: &mut [usize]) {
@@ -1609,14 +1614,8 @@ impl BasisLu {
     /// over their reaches (`U`'s over the live steps), the row etas and the tail's
     /// spikes entry by entry.
     fn ftran_sparse_ft(&mut self, b: &mut [f64], nz: &mut Vec<usize>) {
-        let m = self.m;
-        // All false between calls (each solve clears the marks it set).
-        if self.nz_mark.len() != m {
-            self.nz_mark.clear();
-            self.nz_mark.resize(m, false);
-        }
         self.over_reach(b, nz, Which::Lcol, false);
-        let mut mark = std::mem::take(&mut self.nz_mark);
+        let mut mark = self.take_marks();
         nz.clear();
         for &k in &self.dfs_order {
             Self::list(&mut mark, nz, self.prow[k]);
@@ -1679,11 +1678,6 @@ impl BasisLu {
     /// [`btran_sparse`](Self::btran_sparse) after Forrest–Tomlin updates (the steps of
     /// [`btran_ft`](Self::btran_ft) over the reaches, as in `ftran_sparse_ft`).
     fn btran_sparse_ft(&mut self, c: &mut [f64], nz: &mut Vec<usize>) {
-        let m = self.m;
-        if self.nz_mark.len() != m {
-            self.nz_mark.clear();
-            self.nz_mark.resize(m, false);
-        }
         self.positions_to_rows(c, nz);
         let mut side = std::mem::take(&mut self.ft.side);
         side.clear();
@@ -1692,7 +1686,7 @@ impl BasisLu {
         }
         // Uᵀ forwards over the live base steps reached.
         self.over_reach(c, nz, Which::Urow, true);
-        let mut mark = std::mem::take(&mut self.nz_mark);
+        let mut mark = self.take_marks();
         nz.clear();
         for &k in &self.dfs_order {
             Self::list(&mut mark, nz, self.prow[k]);
