@@ -55,9 +55,11 @@ fn paper_step_solves_are_pinned() {
     // that steps 1-3 start from, and the remembered root basis (issue 10), which changes
     // the pivots of the remembering solves and that trajectory, and probing's hull in
     // the presolve of problems with an objective (issue 10), which fixes binaries and
-    // changes the big-M coefficients the search starts from on steps where it applies.
-    assert_eq!(h, 5141887207397741520);
-    assert_eq!(h_memory, 16009313570340184043);
+    // changes the big-M coefficients the search starts from on steps where it applies,
+    // and the Forrest–Tomlin update and hypersparse solves from 400 rows (issue 10),
+    // which change the pivots of the first steps (409 rows).
+    assert_eq!(h, 15385820744865401526);
+    assert_eq!(h_memory, 10043718485076557733);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

@@ -30,10 +30,9 @@
 //! and a row eta `R_t` eliminates the step's old row. Both are about as sparse as `a` on
 //! the nearly triangular MPC and planning bases, where the product form's eta column
 //! `B⁻¹ a` is 40–50% full. On smaller bases, where every solve is dense and the `O(m)`
-//! sweeps cost more than the eta file, it is the eta matrix `E = I + (α − e_r) e_rᵀ`,
+//! sweeps cost about as much as the eta file, it is the eta matrix `E = I + (α − e_r) e_rᵀ`,
 //! `B' = B E`, `B'^{-1} = E^{-1} B^{-1}` (the product form of the inverse, Dantzig &
-//! Orchard-Hays 1954): Forrest–Tomlin there measured 2–3.5% more time a pivot on the
-//! STL planning suite (docs/milp.md, 2026-12-25). The caller refactorises after a number
+//! Orchard-Hays 1954; the threshold's measurements are at [`HYPER_MIN_ROWS`]). The caller refactorises after a number
 //! of updates, or at once when a Forrest–Tomlin update fails its determinant check
 //! ([`FT_CHECK`]).
 
@@ -62,11 +61,15 @@ const DENSE_MAX_AREA: usize = 1 << 25;
 /// The sparse solves fall back to the dense ones when more than `1 / HYPER` of the
 /// entries of the right-hand side are nonzero.
 const HYPER: usize = 10;
-/// The sparse solves use the dense ones below this many rows: the depth-first reach
-/// costs more than the `O(m)` sweep it saves on a small basis (the STL planning and MPC
-/// problems of `scripts/bench-stl-suite`, a few hundred rows, measured no faster; the
-/// 1000-step scenario LP, 9,962 rows, 1.6× faster).
-const HYPER_MIN_ROWS: usize = 1000;
+/// Bases of this many rows or more take the Forrest–Tomlin update, the hypersparse solves
+/// and the longer eta file ([`BasisLu::due`]); smaller ones the product form, the dense
+/// solves and a factorisation every [`REFACTOR`](super::REFACTOR) updates. Callgrind on the
+/// STL planning suite's first MPC steps at 400 nodes (docs/milp.md, 2026-12-25, later):
+/// with the threshold at 400 or 600 rows instead of 1,000, 3–28% fewer instructions a
+/// pivot on every instance of 407–985 rows measured (multi-target-t20-l1, 876 rows:
+/// 445k → 320k); the paper's experiment (first steps 409 rows) 1.5% fewer in all. The
+/// 1000-step scenario LP (9,962 rows) is 1.6× faster with the sparse solves.
+const HYPER_MIN_ROWS: usize = 400;
 /// Most eta updates on a basis of [`HYPER_MIN_ROWS`] rows or more (see [`BasisLu::due`]).
 const REFACTOR_MAX: usize = 256;
 /// A Forrest–Tomlin update's new diagonal `d` must equal the simplex pivot times the

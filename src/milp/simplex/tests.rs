@@ -180,7 +180,7 @@ fn random_lps_agree_with_clarabel_cold_and_warm() {
 }
 
 /// The same LPs with the hypersparse solves forced on (the dual loop's nonzero lists
-/// then hold results of the depth-first reach; natively they start at 1000 rows).
+/// then hold results of the depth-first reach; natively they start at 400 rows).
 #[test]
 fn random_lps_agree_with_clarabel_with_hypersparse_solves() {
     random_lp_sequences(true, false);
