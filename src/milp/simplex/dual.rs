@@ -227,6 +227,7 @@ impl DualSimplex {
     /// lower bound)`, `None` within the tolerance — absolute, plus the rounding of the
     /// bound itself (a tolerance relative to a bound of 1e9 would accept values off by
     /// 100).
+    #[inline(always)]
     fn infeasibility(&self, i: usize) -> Option<(f64, bool)> {
         let tol = self.settings.primal_tol;
         let j = self.head[i];
@@ -849,6 +850,7 @@ impl InfeasibleRows {
     }
 
     /// Put `i` in the set or take it out.
+    #[inline(always)]
     fn mark(&mut self, i: usize, inside: bool) {
         let k = self.at[i];
         if inside && k == NONE {

@@ -1261,8 +1261,7 @@ impl BasisLu {
                     "the kept spike is not the column's"
                 );
             } else {
-                self.ft.spike_nz.clear();
-                self.ft.spike_nz.extend((0..m).filter(|&i| fresh[i] != 0.0));
+                nonzeros_into(&fresh[..m], &mut self.ft.spike_nz);
                 self.ft.spike = fresh;
             }
         }
@@ -1546,8 +1545,7 @@ impl BasisLu {
         let m = self.m;
         if self.dense_solve(nz.len(), density) {
             self.ftran(b);
-            nz.clear();
-            nz.extend((0..m).filter(|&i| b[i] != 0.0));
+            nonzeros_into(&b[..m], nz);
             return;
         }
         if self.ft.on && (self.updates() > 0 || self.ft.keep) {
@@ -1588,8 +1586,7 @@ impl BasisLu {
         let m = self.m;
         if self.dense_solve(nz.len(), density) {
             self.btran(c);
-            nz.clear();
-            nz.extend((0..m).filter(|&i| c[i] != 0.0));
+            nonzeros_into(&c[..m], nz);
             return;
         }
         if self.ft.on && self.updates() > 0 {
@@ -1852,6 +1849,12 @@ fn search(a: &mut Active) -> Pick {
     }
 }
 
+/// `nz` ← the indices of the nonzero entries of `v`, in order. (A branch-free version
+/// took 5% more instructions on multi-target-t20-l1 and measured no faster.)
+fn nonzeros_into(v: &[f64], nz: &mut Vec<usize>) {
+    nz.clear();
+    nz.extend((0..v.len()).filter(|&i| v[i] != 0.0));
+}
 #[cfg(test)]
 mod tests {
     use super::*;
