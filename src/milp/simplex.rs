@@ -18,10 +18,11 @@
 //!   scratch; the row and column forms of the pivot element are compared at every pivot;
 //! * hypersparse iterations: `ρ = e_rᵀB⁻¹`, the entering column, the steepest-edge `τ`
 //!   and the bound flips are solved with the LU's sparse solves (Gilbert–Peierls reach,
-//!   from 400 rows, `lu::HYPER_MIN_ROWS`) and carried as nonzero lists, so the pivot row, the weight, primal
-//!   and eta updates cost their nonzeros; pricing scans a maintained set of the
-//!   primal-infeasible rows instead of all `m`. Below 400 rows the solves are the dense
-//!   ones and every result is bitwise what a pass over all rows gives;
+//!   from 400 rows, `lu::HYPER_MIN_ROWS`) and carried as nonzero lists, so the pivot
+//!   row, the weight, primal and eta updates cost their nonzeros; pricing scans a
+//!   maintained set of the primal-infeasible rows instead of all `m`. Below 400 rows the
+//!   solves are the dense ones and every result is bitwise what a pass over all rows
+//!   gives;
 //! * columns without the finite bound their reduced cost needs get an artificial bound
 //!   `±ARTIFICIAL` (the "artificial bounding" start of Koberstein 2005, §4.2). When the
 //!   solve ends with an artificial bound that still carries a reduced cost, the problem

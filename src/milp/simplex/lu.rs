@@ -30,11 +30,11 @@
 //! and a row eta `R_t` eliminates the step's old row. Both are about as sparse as `a` on
 //! the nearly triangular MPC and planning bases, where the product form's eta column
 //! `B⁻¹ a` is 40–50% full. On smaller bases, where every solve is dense and the `O(m)`
-//! sweeps cost about as much as the eta file, it is the eta matrix `E = I + (α − e_r) e_rᵀ`,
-//! `B' = B E`, `B'^{-1} = E^{-1} B^{-1}` (the product form of the inverse, Dantzig &
-//! Orchard-Hays 1954; the threshold's measurements are at [`HYPER_MIN_ROWS`]). The caller refactorises after a number
-//! of updates, or at once when a Forrest–Tomlin update fails its determinant check
-//! ([`FT_CHECK`]).
+//! sweeps cost about as much as the eta file, it is the eta matrix
+//! `E = I + (α − e_r) e_rᵀ`, `B' = B E`, `B'^{-1} = E^{-1} B^{-1}` (the product form of
+//! the inverse, Dantzig & Orchard-Hays 1954; the threshold's measurements are at
+//! [`HYPER_MIN_ROWS`]). The caller refactorises after a number of updates, or at once
+//! when a Forrest–Tomlin update fails its determinant check ([`FT_CHECK`]).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -1855,6 +1855,7 @@ fn nonzeros_into(v: &[f64], nz: &mut Vec<usize>) {
     nz.clear();
     nz.extend((0..v.len()).filter(|&i| v[i] != 0.0));
 }
+
 #[cfg(test)]
 mod tests {
     use super::*;
