@@ -1032,25 +1032,25 @@ impl BasisLu {
 
     /// `b ← L⁻¹ b` (dense, by the steps with a nonempty `lcol` line).
     fn solve_l(&self, b: &mut [f64]) {
-        for &k in &self.steps.lcol {
-            let x = b[self.prow[k]];
-            if x != 0.0 {
-                let (idx, val) = self.lcol.line(k);
-                for (&i, &l) in idx.iter().zip(val) {
-                    b[i] -= l * x;
-                }
-            }
-        }
+        self.l_sweep(b, &self.lcol, self.steps.lcol.iter());
     }
 
     /// `w ← L⁻ᵀ w` (dense, by the steps with a nonempty `lrow` line, last first).
     fn solve_lt(&self, w: &mut [f64]) {
-        for &k in self.steps.lrow.iter().rev() {
-            let y = w[self.prow[k]];
-            if y != 0.0 {
-                let (idx, val) = self.lrow.line(k);
+        self.l_sweep(w, &self.lrow, self.steps.lrow.iter().rev());
+    }
+
+    /// The unit-triangular sweep of [`solve_l`](Self::solve_l) and
+    /// [`solve_lt`](Self::solve_lt): for each step `k` in order, the value at its row
+    /// times its line of `g` is subtracted from `b`.
+    #[inline(always)]
+    fn l_sweep<'a>(&self, b: &mut [f64], g: &Lines, steps: impl Iterator<Item = &'a usize>) {
+        for &k in steps {
+            let x = b[self.prow[k]];
+            if x != 0.0 {
+                let (idx, val) = g.line(k);
                 for (&i, &l) in idx.iter().zip(val) {
-                    w[i] -= l * y;
+                    b[i] -= l * x;
                 }
             }
         }
