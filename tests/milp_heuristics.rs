@@ -4,8 +4,12 @@
 //! any feasible point is optimal (zero cost) and the pump must find one at the root.
 
 mod milp_support;
+#[allow(dead_code)]
+#[path = "../benches/stl-suite/problems.rs"]
+mod problems;
 
 use milp_support::suite::first_step_of;
+use problems::Set;
 use riskstl::milp::{BnbSettings, BranchAndBound, MilpProblem, MilpSolver, SolveStatus};
 use std::path::Path;
 
@@ -104,20 +108,43 @@ fn suite_feasibility_fixtures_at_the_root() {
             let x = s.x.as_deref().unwrap();
             assert!(p.is_feasible_within(x, 1e-6), "{name}");
             assert_eq!(s.objective, Some(0.0), "{name}");
-            // At the root with the pump, except on the fixtures where it stalls (the
-            // branch and bound finds their points: 4 and 60 nodes on 2026-12-22 for the
-            // first two; the last two since the Forrest–Tomlin update took bases of
-            // 400+ rows, 2026-12-25, whose LP vertices differ: 10 and 2 nodes).
-            let hard = [
-                "either-or-t16-feas",
-                "door-puzzle1-t16-feas",
-                "multi-target-t15-feas",
-                "stepping-stones-t12-feas",
-            ]
-            .contains(&name);
+            // At the root with the pump, except on the two fixtures where it stalls
+            // (the branch and bound finds their points: 2 and 17 nodes on 2026-12-25).
+            let hard = ["either-or-t16-feas", "door-puzzle1-t16-feas"].contains(&name);
             if rounds > 0 && !hard {
                 assert_eq!(s.nodes, 1, "{name}: found at the root");
             }
         }
+    }
+}
+
+/// Propagation rounding with backtracking (`propagation_round`): where both sides of a
+/// binary are refuted, the rounding goes back to the latest fixing with an untried side.
+/// On these first steps of the full STL suite the root's rounding met such a conflict
+/// on every pump round, and the branch and bound took 64, 168, 16 and 2 nodes to find a
+/// plan (2026-12-25, before the backtracking); the pump now finds one at the root (10
+/// backtracks on door-puzzle1-t30-feas). HiGHS and Gurobi agree that all four are
+/// feasible (scripts/bench-stl-suite full). The plan must satisfy the original rows.
+#[test]
+fn backtracking_rounding_finds_plans_at_the_root() {
+    for name in [
+        "door-puzzle1-t25-feas",
+        "door-puzzle1-t30-feas",
+        "random-multitarget-s2-t20-feas",
+        "stepping-stones-t10-feas",
+    ] {
+        let inst = Set::Full
+            .instances()
+            .into_iter()
+            .find(|i| i.name() == name)
+            .unwrap();
+        let p = first_step_of(&inst.scenario_json());
+        let s = solve(&p, BnbSettings::default());
+        assert_eq!(s.status, SolveStatus::Optimal, "{name}");
+        assert!(
+            p.is_feasible_within(s.x.as_deref().unwrap(), 1e-6),
+            "{name}: plan off the rows"
+        );
+        assert_eq!(s.nodes, 1, "{name}: found at the root");
     }
 }

@@ -116,15 +116,16 @@ fn suite_infeasible_instances_at_the_root() {
 /// A problem without objective whose root heuristics find nothing starts over once on
 /// probing's hull when probing fixes at least 10% of its free binaries
 /// (`HULL_MIN_FIXED`). Without the restart, door-puzzle1-t14-feas took 96 nodes to be
-/// proven infeasible, door-puzzle1-t15-feas 118 and stepping-stones-t10-feas 14 to find
-/// a plan (HiGHS and Gurobi agree on every status, scripts/bench-stl-suite full). A plan
-/// found must satisfy the original problem's rows and bounds.
+/// proven infeasible and door-puzzle1-t15-feas 118 to find a plan (HiGHS and Gurobi
+/// agree on both statuses, scripts/bench-stl-suite full). A plan found must satisfy the
+/// original problem's rows and bounds. (stepping-stones-t10-feas, which took 14 nodes
+/// without the restart and 2 with it, is now found by the root's pump before probing:
+/// tests/milp_heuristics.rs.)
 #[test]
 fn feasibility_problems_restart_on_probings_hull() {
     for (name, status, max_nodes) in [
         ("door-puzzle1-t14-feas", SolveStatus::Infeasible, 3),
         ("door-puzzle1-t15-feas", SolveStatus::Optimal, 20),
-        ("stepping-stones-t10-feas", SolveStatus::Optimal, 3),
     ] {
         let p = suite_first_step(name);
         let s = solve(&p, BnbSettings::default());

@@ -57,9 +57,11 @@ fn paper_step_solves_are_pinned() {
     // the presolve of problems with an objective (issue 10), which fixes binaries and
     // changes the big-M coefficients the search starts from on steps where it applies,
     // and the Forrest–Tomlin update and hypersparse solves from 400 rows (issue 10),
-    // which change the pivots of the first steps (409 rows).
-    assert_eq!(h, 15385820744865401526);
-    assert_eq!(h_memory, 10043718485076557733);
+    // which change the pivots of the first steps (409 rows), and the backtracking of the
+    // pump's propagation rounding (issue 10), which changes the roundings the pump
+    // tries where a plain one meets a conflict.
+    assert_eq!(h, 4989198449382754313);
+    assert_eq!(h_memory, 4012350867114885731);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

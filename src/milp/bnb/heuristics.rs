@@ -17,8 +17,12 @@
 //! when the LP point is integral on the binaries. A rounding that repeats is broken by
 //! flipping the binaries farthest from their LP values (the paper's `T` flips), a longer
 //! cycle by the paper's random perturbation. The rounding is *propagation rounding*
-//! ([`Search::propagation_round`]), and a rounding without conflict is completed by
-//! fix-and-solve at once. The distance objective carries the objective feasibility
+//! ([`Search::propagation_round`]), which backtracks a bounded number of times where
+//! both sides of a binary are refuted, and a rounding without conflict is completed by
+//! fix-and-solve at once. On a problem without objective the root's probing runs after
+//! the pump's third failed rounding: where it proves the problem infeasible or
+//! restarts on probing's hull, the pump stops there, long before it would give up;
+//! else the pump goes on. The distance objective carries the objective feasibility
 //! pump's `α·c` term (Achterberg & Berthold, "Improving the feasibility pump", Discrete
 //! Optim. 4, 2007; `α` decays by 0.9 per round). It gives up after 8 rounds without a
 //! closer LP point (3 on problems with an objective). The pump's LPs are warm-started
@@ -39,22 +43,56 @@ const PUMP_STALL: usize = 8;
 /// a failing pump costs about four LPs there, not ten (measured on the STL suite's Σ|u|
 /// instances, where it found no point, and on the paper's MPC steps, where it does).
 const PUMP_STALL_OBJECTIVE: usize = 3;
+/// Backtracks of the propagation rounding of the root point, the pump's first rounding
+/// ([`Search::propagation_round`]); [`PUMP_BACKTRACKS`] for its later ones, whose
+/// points are the pump's own. The full STL suite's 44 feasibility instances
+/// (2026-12-25, best of 2, variants alternating per instance), geometric mean of the
+/// time against none: 64 for every rounding 0.70×, 256 for the first and none later
+/// 0.76×, 512 for every rounding 0.84× (door-puzzle2-t30-feas 0.34 → 5.4 s); 64 then 8
+/// against 64 throughout 1.00×, 128 then 8 0.97×. door-puzzle1-t30-feas: 168 nodes
+/// and 0.33 s → 1 node and 13 ms (10 backtracks); multi-target-t15-feas 41 → 2.7 ms.
+/// On the 44 Σ|u| instances (one run each): 0.95×, narrow-passage-t20-l1 1.67 → 0.42 s.
+const PUMP_FIRST_BACKTRACKS: usize = 128;
+/// See [`PUMP_FIRST_BACKTRACKS`].
+const PUMP_BACKTRACKS: usize = 8;
+/// On a problem without objective, the pump stops for probing after this many
+/// roundings found no point ([`Search::probing_stops_open_root`]); when probing does not
+/// close the root, the pump goes on. An infeasible problem is proved sooner: on the
+/// STL suite's four infeasible feasibility instances 3.9–23 → 1.4–7.4 ms (probing
+/// after the first: 1.6–7.0 ms, after the fifth: 3.3–10 ms). A feasible one whose pump
+/// finds its point in its second rounding is spared: probing after the first rounding
+/// took stepping-stones-t25-feas from 24 to 46 ms (a restart on probing's hull) and
+/// door-puzzle1-t20/t25-feas up by 3 ms. Over the 44: 0.93× the time (after the
+/// first: 0.94×, after the fifth: 0.94×).
+const PUMP_PROBE_AFTER: usize = 3;
+
+/// How the feasibility pump ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Pump {
+    /// It found a feasible point.
+    Found,
+    /// It gave up (or ran out of time) without one.
+    Failed,
+    /// Its probing proved the root infeasible or asked for a restart
+    /// ([`PUMP_PROBE_AFTER`]).
+    RootDone,
+}
 
 impl Search<'_> {
-    /// Run the heuristics from relaxation point `x` of the node box `[lo, hi]`.
-    pub(super) fn heuristics(&mut self, x: &[f64], lo: &[f64], hi: &[f64], root: bool) {
+    /// Run the heuristics from relaxation point `x` of the node box `[lo, hi]`. Returns
+    /// whether the root is done (the pump's probing proved it infeasible, or asked for a
+    /// restart), and the node is not to be branched on.
+    pub(super) fn heuristics(&mut self, x: &[f64], lo: &[f64], hi: &[f64], root: bool) -> bool {
         self.fix_and_solve(x, lo, hi);
         if self.s.dive_lps > 0 {
             self.dive(x, lo, hi);
         }
-        if root && self.incumbent.is_none() {
-            self.pump(x, lo, hi);
-        }
+        root && self.incumbent.is_none() && self.pump(x, lo, hi) == Pump::RootDone
     }
 
     /// The feasibility pump (module docs) from the root point `x0` over the box
-    /// `[lo, hi]`. Returns whether it found a feasible point.
-    pub(super) fn pump(&mut self, x0: &[f64], lo: &[f64], hi: &[f64]) -> bool {
+    /// `[lo, hi]`.
+    pub(super) fn pump(&mut self, x0: &[f64], lo: &[f64], hi: &[f64]) -> Pump {
         let rounds = self.s.pump_rounds;
         let bins: Vec<usize> = self
             .ints
@@ -63,10 +101,10 @@ impl Search<'_> {
             .filter(|&j| hi[j] - lo[j] == 1.0)
             .collect();
         if rounds == 0 || bins.is_empty() {
-            return false;
+            return Pump::Failed;
         }
         let Some(mut sx) = self.simplex.clone() else {
-            return false;
+            return Pump::Failed;
         };
         let n = self.p.vars.len();
         let mut c = vec![0.0; n];
@@ -93,16 +131,27 @@ impl Search<'_> {
         };
         // x̃ as "at the upper bound" per binary, rounded with propagation; a rounding
         // without conflict is tried at once by fix-and-solve.
-        let round = |me: &mut Self, x: &[f64]| -> Option<Vec<bool>> {
-            let (r, clean) = me.propagation_round(x, lo, hi);
+        let mut roundings = 0;
+        let mut round = |me: &mut Self, x: &[f64]| -> Result<Vec<bool>, Pump> {
+            let backtracks = if roundings == 0 {
+                PUMP_FIRST_BACKTRACKS
+            } else {
+                PUMP_BACKTRACKS
+            };
+            roundings += 1;
+            let (r, clean) = me.propagation_round(x, lo, hi, backtracks);
             if clean && me.fix_and_solve(&r, lo, hi) {
-                return None;
+                return Err(Pump::Found);
             }
-            Some(bins.iter().map(|&j| r[j] - lo[j] > 0.5).collect())
+            if roundings == PUMP_PROBE_AFTER && me.feasibility && me.probing_stops_open_root() {
+                return Err(Pump::RootDone);
+            }
+            Ok(bins.iter().map(|&j| r[j] - lo[j] > 0.5).collect())
         };
         let mut x = x0.to_vec();
-        let Some(mut up) = round(self, &x) else {
-            return true;
+        let mut up = match round(self, &x) {
+            Ok(up) => up,
+            Err(done) => return done,
         };
         let mut history: Vec<Vec<bool>> = vec![up.clone()];
         let mut cost = vec![0.0; n];
@@ -114,7 +163,7 @@ impl Search<'_> {
         };
         for _ in 0..rounds {
             if self.timed_out {
-                return false;
+                return Pump::Failed;
             }
             alpha *= 0.9;
             cost.iter_mut()
@@ -127,7 +176,7 @@ impl Search<'_> {
             let deadline = super::super::clock::Deadline::new(self.clock, self.s.time_limit);
             if deadline.expired() {
                 self.timed_out = true;
-                return false;
+                return Pump::Failed;
             }
             sx.set_deadline(Some(deadline));
             let out = sx.solve(lo, hi, f64::INFINITY);
@@ -137,9 +186,9 @@ impl Search<'_> {
                 SimplexOutcome::Optimal { x, .. } => x,
                 SimplexOutcome::TimeLimit => {
                     self.timed_out = true;
-                    return false;
+                    return Pump::Failed;
                 }
-                _ => return false,
+                _ => return Pump::Failed,
             };
             // Stall: no round in the last `stall_limit` brought the LP point closer.
             let dist: f64 = bins
@@ -152,7 +201,7 @@ impl Search<'_> {
             } else {
                 stall += 1;
                 if stall >= stall_limit {
-                    return false;
+                    return Pump::Failed;
                 }
             }
             let integral = self.ints.iter().all(|&j| {
@@ -160,10 +209,11 @@ impl Search<'_> {
                 f <= self.s.int_tol || f >= 1.0 - self.s.int_tol
             });
             if integral && (self.fix_and_solve(&x, lo, hi) || self.offer(&x)) {
-                return true;
+                return Pump::Found;
             }
-            let Some(next) = round(self, &x) else {
-                return true;
+            let next = match round(self, &x) {
+                Ok(next) => next,
+                Err(done) => return done,
             };
             if next == up {
                 // A repeated rounding: flip the T binaries farthest from their LP value
@@ -178,7 +228,7 @@ impl Search<'_> {
                 far.sort_by(|a, b| cmp_f64(b.1, a.1).then(a.0.cmp(&b.0)));
                 if far.is_empty() {
                     // x* is at x̃ on every binary but a general integer is fractional.
-                    return false;
+                    return Pump::Failed;
                 }
                 for &(k, _) in far.iter().take(t) {
                     up[k] = !up[k];
@@ -200,17 +250,35 @@ impl Search<'_> {
             }
             history.push(up.clone());
         }
-        false
+        Pump::Failed
     }
 
     /// Round the integers of `x` one at a time, most nearly integral first, propagating
     /// the box `[lo, hi]` after each fixing, so that later roundings respect the
     /// implications of earlier ones (the propagation rounding of Fischetti & Salvagnin,
     /// "Feasibility pump 2.0", Math. Program. Comput. 1, 2009). A value that propagation
-    /// refutes is replaced by the other side; when both are refuted the plain rounding is
-    /// kept without propagation. Returns `x` with rounded integers and whether no
-    /// conflict occurred.
-    pub(super) fn propagation_round(&self, x: &[f64], lo: &[f64], hi: &[f64]) -> (Vec<f64>, bool) {
+    /// refutes is replaced by the other side. When both are refuted, the search goes back
+    /// to the latest fixing whose other side is untried and takes that side instead
+    /// (chronological backtracking, a depth-first search), at most `backtracks` times;
+    /// then the plain rounding is kept without propagation. Returns `x` with rounded
+    /// integers and whether it was found without a conflict left over.
+    ///
+    /// Each fixing keeps the bounds its propagation changed (the undo list), so the
+    /// memory is that of the changes, not of copies of the box.
+    pub(super) fn propagation_round(
+        &self,
+        x: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        backtracks: usize,
+    ) -> (Vec<f64>, bool) {
+        /// A fixing that can be undone: its position in `order`, the side not yet tried,
+        /// and the bounds (index, lower, upper) it changed, as they were before.
+        struct Fixing {
+            at: usize,
+            other: Option<f64>,
+            undo: Vec<(usize, f64, f64)>,
+        }
         let mut order: Vec<(usize, f64)> = self
             .ints
             .iter()
@@ -220,32 +288,86 @@ impl Search<'_> {
         let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
         let mut clean = true;
         let visits = self.s.propagation_passes.max(1) * self.p.rows.len();
-        for &(j, _) in &order {
+        // Fix `j` at `w` in the box (l, h) when propagation allows it; returns the undo
+        // list of the bounds that changed.
+        let fix = |l: &mut Vec<f64>, h: &mut Vec<f64>, j: usize, w: f64| {
+            let (mut l2, mut h2) = (l.clone(), h.clone());
+            l2[j] = w;
+            h2[j] = w;
+            if self.s.propagation_passes > 0
+                && !propagate_from(self.p, &self.colrows, (&mut l2, &mut h2), &[j], visits)
+            {
+                return None;
+            }
+            // Without backtracks nothing is undone, and nothing is kept.
+            let undo: Vec<(usize, f64, f64)> = if backtracks == 0 {
+                Vec::new()
+            } else {
+                (0..l.len())
+                    .filter(|&i| l2[i] != l[i] || h2[i] != h[i])
+                    .map(|i| (i, l[i], h[i]))
+                    .collect()
+            };
+            (*l, *h) = (l2, h2);
+            Some(undo)
+        };
+        let mut trail: Vec<Fixing> = Vec::new();
+        let mut left = backtracks;
+        let mut k = 0;
+        while k < order.len() {
+            let j = order[k].0;
             if l[j] == h[j] {
+                k += 1;
                 continue;
             }
             let v = x[j].round().clamp(l[j], h[j]);
             let other = if x[j] >= v { v + 1.0 } else { v - 1.0 };
-            let mut done = false;
-            for w in [v, other] {
-                if w < l[j] || w > h[j] {
-                    continue;
+            let other = (other >= l[j] && other <= h[j]).then_some(other);
+            if let Some(undo) = fix(&mut l, &mut h, j, v) {
+                trail.push(Fixing { at: k, other, undo });
+                k += 1;
+                continue;
+            }
+            if let Some(undo) = other.and_then(|w| fix(&mut l, &mut h, j, w)) {
+                trail.push(Fixing {
+                    at: k,
+                    other: None,
+                    undo,
+                });
+                k += 1;
+                continue;
+            }
+            // Both sides refuted: back to the latest fixing with an untried side. Should
+            // none be left, the search goes on from this box, as without backtracks.
+            let at_conflict = (left > 0).then(|| (l.clone(), h.clone()));
+            let mut resumed = false;
+            while left > 0 {
+                let Some(f) = trail.pop() else { break };
+                for &(i, li, hi) in f.undo.iter().rev() {
+                    (l[i], h[i]) = (li, hi);
                 }
-                let (mut l2, mut h2) = (l.clone(), h.clone());
-                l2[j] = w;
-                h2[j] = w;
-                if self.s.propagation_passes == 0
-                    || propagate_from(self.p, &self.colrows, (&mut l2, &mut h2), &[j], visits)
-                {
-                    (l, h) = (l2, h2);
-                    done = true;
+                let Some(w) = f.other else { continue };
+                left -= 1;
+                if let Some(undo) = fix(&mut l, &mut h, order[f.at].0, w) {
+                    trail.push(Fixing {
+                        at: f.at,
+                        other: None,
+                        undo,
+                    });
+                    k = f.at + 1;
+                    resumed = true;
                     break;
                 }
             }
-            if !done {
+            if !resumed {
+                if let Some(b) = at_conflict {
+                    (l, h) = b;
+                    trail.clear();
+                }
                 clean = false;
                 l[j] = v;
                 h[j] = v;
+                k += 1;
             }
         }
         let mut r = x.to_vec();
@@ -348,5 +470,53 @@ impl Search<'_> {
                 _ => return,
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::super::{BnbSettings, MilpProblem};
+    use super::Search;
+
+    /// Binary `a` gates a triangle of "exactly one of two" rows on `z1, z2, z3`:
+    /// `a ≤ z_i + z_k ≤ 2 − a` for each pair. By hand: with `a = 1` the triangle is an
+    /// odd cycle and has no integer point, but no row alone shows it until a `z` is
+    /// fixed; with `a = 0` every row is slack. The guide `x = (0.9, 0.6, 0.5, 0.5)`
+    /// fixes `a = 1` first, then both sides of `z1` are refuted (`z1 = 1` forces
+    /// `z2 = z3 = 0` against `z2 + z3 ≥ 1`, `z1 = 0` forces `z2 = z3 = 1` against
+    /// `z2 + z3 ≤ 1`). Without backtracks the rounding keeps the conflict; with one it
+    /// goes back to `a`, takes `a = 0`, and every row holds.
+    #[test]
+    fn backtracking_goes_back_to_the_gate() {
+        let mut p = MilpProblem::new("gated-triangle");
+        let a = p.add_binary("a");
+        let z: Vec<usize> = (1..=3).map(|i| p.add_binary(format!("z{i}"))).collect();
+        for (i, k) in [(0, 1), (1, 2), (0, 2)] {
+            // z_i + z_k − a ≥ 0 and z_i + z_k + a ≤ 2.
+            let (zi, zk) = (z[i], z[k]);
+            p.add_row(
+                format!("lo{i}{k}"),
+                vec![(zi, 1.0), (zk, 1.0), (a, -1.0)],
+                0.0,
+                f64::INFINITY,
+            );
+            p.add_row(
+                format!("hi{i}{k}"),
+                vec![(zi, 1.0), (zk, 1.0), (a, 1.0)],
+                f64::NEG_INFINITY,
+                2.0,
+            );
+        }
+        let s = BnbSettings::default();
+        let search = Search::new(&p, &s);
+        let x = [0.9, 0.6, 0.5, 0.5];
+        let (lo, hi) = (vec![0.0; 4], vec![1.0; 4]);
+        let (r, clean) = search.propagation_round(&x, &lo, &hi, 0);
+        assert!(!clean, "{r:?}");
+        assert_eq!(r[a], 1.0);
+        let (r, clean) = search.propagation_round(&x, &lo, &hi, 1);
+        assert!(clean, "{r:?}");
+        assert_eq!(r[a], 0.0);
+        assert!(p.is_feasible_within(&r, 0.0), "{r:?}");
     }
 }

@@ -345,7 +345,7 @@ pub(super) struct Search<'a> {
 }
 
 impl<'a> Search<'a> {
-    fn new(p: &'a MilpProblem, s: &'a BnbSettings) -> Self {
+    pub(super) fn new(p: &'a MilpProblem, s: &'a BnbSettings) -> Self {
         let ints: Vec<usize> = (0..p.vars.len())
             .filter(|&j| p.vars[j].kind != VarKind::Continuous)
             .collect();
@@ -644,15 +644,17 @@ impl<'a> Search<'a> {
     /// proved the problem infeasible, or (with `may_restart`) its hull fixed at least
     /// [`HULL_MIN_FIXED`](super::super::presolve::HULL_MIN_FIXED) of the free integer
     /// columns, and the narrowed box is left in `restart` for `solve_min` to start over
-    /// from. Runs at most once: from `process` before the root's strong branching, or,
-    /// when the root's relaxation failed and it was branched blindly, from `run` after
-    /// it. Only with the presolve on (`presolve_passes > 0`).
+    /// from. Runs at most once: on a problem without objective from the root's pump once
+    /// its roundings failed a few times (`PUMP_PROBE_AFTER`, heuristics.rs); else from
+    /// `process` before the root's strong branching, or, when the root's relaxation
+    /// failed and it was branched blindly, from `run` after it. Only with the presolve
+    /// on (`presolve_passes > 0`).
     ///
     /// The restart is for problems without objective, whose presolve does not probe:
     /// there the search usually ends at the root's heuristics, before probing pays, and
     /// where it does not, the fixings decide the search (door-puzzle1-t14-feas: 96
     /// nodes before, 2 after, both roots counted; docs/milp.md).
-    fn probing_stops_open_root(&mut self) -> bool {
+    pub(super) fn probing_stops_open_root(&mut self) -> bool {
         if std::mem::replace(&mut self.probed, true)
             || self.incumbent.is_some()
             || self.timed_out
@@ -847,7 +849,7 @@ impl<'a> Search<'a> {
             if self.rounding_misses < ROUNDING_BACKOFF
                 || self.nodes.is_multiple_of(ROUNDING_BACKOFF)
             {
-                let (r, clean) = self.propagation_round(&x, lo, hi);
+                let (r, clean) = self.propagation_round(&x, lo, hi, 0);
                 if clean && self.fix_and_solve(&r, lo, hi) {
                     self.rounding_misses = 0;
                 } else {
@@ -856,11 +858,10 @@ impl<'a> Search<'a> {
             }
         }
         let freq = self.s.heuristic_frequency;
-        if node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)) {
-            self.heuristics(&x, lo, hi, node.depth == 0);
-            if bound >= self.cutoff() {
-                return Vec::new();
-            }
+        if (node.depth == 0 || (freq > 0 && self.nodes.is_multiple_of(freq)))
+            && (self.heuristics(&x, lo, hi, node.depth == 0) || bound >= self.cutoff())
+        {
+            return Vec::new();
         }
         // Probing before the root's strong branching, which it can spare an infeasible
         // problem. Unless it asks for a restart it only reads, so a feasible problem's
