@@ -47,18 +47,19 @@ const PUMP_STALL_OBJECTIVE: usize = 3;
 /// ([`Search::propagation_round`]); [`PUMP_BACKTRACKS`] for its later ones, whose
 /// points are the pump's own. The full STL suite's 44 feasibility instances
 /// (2026-12-25, best of 2, variants alternating per instance), geometric mean of the
-/// time against none: 64 for every rounding 0.70×, 256 for the first and none later
-/// 0.76×, 512 for every rounding 0.84× (door-puzzle2-t30-feas 0.34 → 5.4 s); 64 then 8
-/// against 64 throughout 1.00×, 128 then 8 0.97×. door-puzzle1-t30-feas: 168 nodes
-/// and 0.33 s → 1 node and 13 ms (10 backtracks); multi-target-t15-feas 41 → 2.7 ms.
-/// On the 44 Σ|u| instances (one run each): 0.95×, narrow-passage-t20-l1 1.67 → 0.42 s.
+/// time against none: 64 for every pump rounding 0.70×, 256 0.76×, 512 for the pump's
+/// and the nodes' roundings 0.84× (door-puzzle2-t30-feas 0.34 → 5.4 s); 64 then 8
+/// against 64 throughout 1.00×, 128 then 8 0.97×. Node roundings do not backtrack (8
+/// there: 0.73× instead of 0.70×). door-puzzle1-t30-feas: 168 nodes and 0.33 s → 1
+/// node and 13 ms (10 backtracks); multi-target-t15-feas 41 → 2.7 ms. On the 44 Σ|u|
+/// instances (one run each): 0.95×, narrow-passage-t20-l1 1.67 → 0.42 s.
 const PUMP_FIRST_BACKTRACKS: usize = 128;
 /// See [`PUMP_FIRST_BACKTRACKS`].
 const PUMP_BACKTRACKS: usize = 8;
 /// On a problem without objective, the pump stops for probing after this many
 /// roundings found no point ([`Search::probing_stops_open_root`]); when probing does not
 /// close the root, the pump goes on. An infeasible problem is proved sooner: on the
-/// STL suite's four infeasible feasibility instances 3.9–23 → 1.4–7.4 ms (probing
+/// STL suite's four infeasible feasibility instances 5.0–23 → 2.8–7.4 ms (probing
 /// after the first: 1.6–7.0 ms, after the fifth: 3.3–10 ms). A feasible one whose pump
 /// finds its point in its second rounding is spared: probing after the first rounding
 /// took stepping-stones-t25-feas from 24 to 46 ms (a restart on probing's hull) and
