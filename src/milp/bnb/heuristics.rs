@@ -31,6 +31,7 @@
 //!
 //! Nodes without an incumbent also try propagation rounding followed by fix-and-solve.
 
+use super::super::clock::Deadline;
 use super::super::conic::LpOutcome;
 use super::super::propagate::{propagate, propagate_from};
 use super::search::Search;
@@ -174,7 +175,7 @@ impl Search<'_> {
                 cost[j] += (1.0 - alpha) * if up[k] { -1.0 } else { 1.0 };
             }
             sx.set_objective(&cost);
-            let deadline = super::super::clock::Deadline::new(self.clock, self.s.time_limit);
+            let deadline = Deadline::new(self.clock, self.s.time_limit);
             if deadline.expired() {
                 self.timed_out = true;
                 return Pump::Failed;
@@ -314,12 +315,18 @@ impl Search<'_> {
         };
         let mut trail: Vec<Fixing> = Vec::new();
         let mut left = backtracks;
+        let deadline = Deadline::new(self.clock, self.s.time_limit);
         let mut k = 0;
         while k < order.len() {
             let j = order[k].0;
             if l[j] == h[j] {
                 k += 1;
                 continue;
+            }
+            if deadline.expired() {
+                // Out of time: the integers not yet fixed keep their plain rounding.
+                clean = false;
+                break;
             }
             let v = x[j].round().clamp(l[j], h[j]);
             let other = if x[j] >= v { v + 1.0 } else { v - 1.0 };
@@ -373,7 +380,11 @@ impl Search<'_> {
         }
         let mut r = x.to_vec();
         for &j in &self.ints {
-            r[j] = l[j];
+            r[j] = if l[j] == h[j] {
+                l[j]
+            } else {
+                x[j].round().clamp(l[j], h[j])
+            };
         }
         (r, clean)
     }
@@ -519,5 +530,15 @@ mod tests {
         assert!(clean, "{r:?}");
         assert_eq!(r[a], 0.0);
         assert!(p.is_feasible_within(&r, 0.0), "{r:?}");
+        // Out of time before the first fixing: the plain rounding (halves round up),
+        // and no claim.
+        let s = BnbSettings {
+            time_limit: 0.0,
+            ..BnbSettings::default()
+        };
+        let search = Search::new(&p, &s);
+        let (r, clean) = search.propagation_round(&x, &lo, &hi, 1);
+        assert!(!clean);
+        assert_eq!(r, vec![1.0, 1.0, 1.0, 1.0]);
     }
 }
