@@ -26,8 +26,8 @@
 //!    the branch and bound at the root when the root's heuristics found no incumbent:
 //!    after the pump's third failed rounding, or before the root's strong branching.
 //!    On the suite's feasible problems it cost 6–30 ms, more than many whole solves,
-//!    so it runs only where the pump has failed a few times). Each binary still free is fixed to 0 and to 1 in turn and the rows
-//!    propagated from it (the worklist of
+//!    so it runs only where the pump has failed a few times). Each binary still free
+//!    is fixed to 0 and to 1 in turn and the rows propagated from it (the worklist of
 //!    [`propagate_from`](super::propagate::propagate_from), which logs the columns it
 //!    moves, so a probe costs the bounds it touches, not the number of columns); a side
 //!    whose propagation empties the box is impossible, so the binary takes the other

@@ -473,8 +473,7 @@ impl DualSimplex {
             if !stable {
                 return false;
             }
-            nz.clear();
-            nz.extend((0..self.m).filter(|&i| alpha[i] != 0.0));
+            lu::nonzeros_into(&alpha[..self.m], &mut nz);
             self.lu.update(r, &alpha, &nz, a);
             if self.lu.due() {
                 // A Forrest–Tomlin update failed its check: factorise afresh.

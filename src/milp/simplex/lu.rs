@@ -1851,7 +1851,7 @@ fn search(a: &mut Active) -> Pick {
 
 /// `nz` ← the indices of the nonzero entries of `v`, in order. (A branch-free version
 /// took 5% more instructions on multi-target-t20-l1 and measured no faster.)
-fn nonzeros_into(v: &[f64], nz: &mut Vec<usize>) {
+pub(super) fn nonzeros_into(v: &[f64], nz: &mut Vec<usize>) {
     nz.clear();
     nz.extend((0..v.len()).filter(|&i| v[i] != 0.0));
 }
