@@ -59,9 +59,11 @@ fn paper_step_solves_are_pinned() {
     // and the Forrest–Tomlin update and hypersparse solves from 400 rows (issue 10),
     // which change the pivots of the first steps (409 rows), and the backtracking of the
     // pump's propagation rounding (issue 10), which changes the roundings the pump
-    // tries where a plain one meets a conflict.
-    assert_eq!(h, 4989198449382754313);
-    assert_eq!(h_memory, 4012350867114885731);
+    // tries where a plain one meets a conflict, and reliability branching leaving out
+    // the unreliable candidates past the strong-branching budget (issue 10), which
+    // changes the branchings.
+    assert_eq!(h, 7958265814322328889);
+    assert_eq!(h_memory, 8872889507429741782);
 }
 
 fn hash_solution(h: &mut u64, s: MilpSolution) {

@@ -1017,3 +1017,70 @@ fn locks(p: &MilpProblem, ints: &[usize]) -> Vec<(u32, u32)> {
     }
     locks
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::super::{BnbSettings, MilpProblem};
+    use super::Search;
+
+    /// Reliability branching takes an unreliable candidate only after strong-branching
+    /// it. `min y` with three free binaries `z0, z1, z2` and an odd cycle of binaries
+    /// `u_a + u_b ≥ 1` (each pair of three) with `y ≥ u1 + u2 + u3 − 1.5`: by hand the
+    /// relaxation is 0 only at `u = ½` (every integer point costs at least ½), so each
+    /// child of a `z` has bound 0 and a fractional optimum, and a strong-branched `z`
+    /// scores ε² = 10⁻¹². Position 0 (`z0`) has one observation per direction of 0.1
+    /// per unit (reliable at reliability 1); `z1`, `z2` have none and take that
+    /// average: at `z = (0.1, 0.5, 0.5)` their estimates are (0.5 · 0.1)² = 2.5·10⁻³ and
+    /// `z0`'s 0.1 · 0.1 · 0.9 · 0.1 = 9·10⁻⁴. With one strong-branching candidate `z1`
+    /// is evaluated (score 10⁻¹²); `z2`, past the budget, is left out instead of
+    /// winning on its guess, and the reliable `z0` is taken.
+    #[test]
+    fn unreliable_candidates_past_the_budget_are_left_out() {
+        let mut p = MilpProblem::new("guess-against-evidence");
+        let y = p.add_continuous("y", 0.0, 10.0);
+        for i in 0..3 {
+            p.add_binary(format!("z{i}"));
+        }
+        let u: Vec<usize> = (1..=3).map(|i| p.add_binary(format!("u{i}"))).collect();
+        p.objective.push((y, 1.0));
+        for (a, b) in [(0, 1), (1, 2), (0, 2)] {
+            let row = vec![(u[a], 1.0), (u[b], 1.0)];
+            p.add_row(format!("cycle{a}{b}"), row, 1.0, f64::INFINITY);
+        }
+        let mut row: Vec<(usize, f64)> = u.iter().map(|&j| (j, -1.0)).collect();
+        row.push((y, 1.0));
+        p.add_row("cost", row, -1.5, f64::INFINITY);
+        let s = BnbSettings {
+            strong_candidates: 1,
+            reliability: 1,
+            ..BnbSettings::default()
+        };
+        let mut search = Search::new(&p, &s);
+        search.pc.record(0, false, 0.1, 0.01);
+        search.pc.record(0, true, 0.9, 0.09);
+        let mut node = search.root().expect("bounds are consistent");
+        node.bound = 0.0;
+        let x = [0.0, 0.1, 0.5, 0.5, 0.5, 0.5, 0.5];
+        let frac = [(0, 0.1), (1, 0.5), (2, 0.5)];
+        let c = search
+            .choose(&node, &frac, &x)
+            .expect("the node is feasible");
+        assert_eq!(c.pos, 0);
+        // Position 1 was strong-branched (its observations now count), 2 was not.
+        assert_eq!(search.pc.reliability(1), 1);
+        assert_eq!(search.pc.reliability(2), 0);
+        // Without a strong-branching budget the estimates alone decide: position 1
+        // (ranked first of the two equal estimates).
+        let s0 = BnbSettings {
+            strong_candidates: 0,
+            ..s
+        };
+        let mut search = Search::new(&p, &s0);
+        search.pc.record(0, false, 0.1, 0.01);
+        search.pc.record(0, true, 0.9, 0.09);
+        let c = search
+            .choose(&node, &frac, &x)
+            .expect("the node is feasible");
+        assert_eq!(c.pos, 1);
+    }
+}

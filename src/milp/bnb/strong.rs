@@ -12,6 +12,19 @@
 //! ([`crate::milp::BranchingMemory`]) is ranked by them; only [`REMEMBERED_STRONG`] of
 //! those are strong-branched per node.
 //!
+//! On a problem with an objective, an unreliable candidate (neither observed enough nor
+//! remembered) past the strong-branching budget is left out: it competes only by being
+//! strong-branched, as in SCIP's `relpscost`, where such candidates go to the
+//! strong-branching list or nowhere. Before, its estimate (the average pseudo-costs,
+//! a guess) was compared with the strong-branched candidates' measured gains and won
+//! whenever those were near zero, as they are on the degenerate relaxations of
+//! big-M encodings (the agent kept still at no cost): on narrow-passage-t20-l1 most
+//! branchings at depth ≤ 12 took an unobserved candidate over four measured ones.
+//! Left out, the STL suite's Σ|u| instances took 0.81× the time (geometric mean over
+//! 44, docs/milp.md). On problems without objective the inference estimates are
+//! measured quantities too, and there the rule cost 1.07× (door-puzzle2-t25-feas 46
+//! → 16,952 nodes), so it does not apply.
+//!
 //! On a problem without objective every gain is zero and every pseudo-cost says nothing.
 //! There the candidates are ranked by their inference history instead (the integer
 //! bounds propagation tightened after branching on them, `pseudocost.rs`), and a
@@ -108,14 +121,19 @@ impl Search<'_> {
         let mut best: Option<(Choice, f64)> = None;
         let mut strong_left = self.s.strong_candidates;
         let mut remembered_left = REMEMBERED_STRONG;
+        // The best ranked of the unreliable candidates left out (module docs), taken only
+        // when no other candidate is.
+        let mut left_out: Option<(usize, f64)> = None;
         for &(k, f, est) in &ranked {
             // Unobserved here, but ranked by the gains a previous solve left.
             let remembered =
                 !self.feasibility && self.pc.reliability(k) == 0 && self.pc.remembered(k);
-            if strong_left == 0
-                || self.pc.reliability(k) >= self.s.reliability
-                || (remembered && remembered_left == 0)
-            {
+            let reliable = self.pc.reliability(k) >= self.s.reliability;
+            if strong_left == 0 || reliable || (remembered && remembered_left == 0) {
+                if !reliable && !remembered && !self.feasibility && self.s.strong_candidates > 0 {
+                    left_out.get_or_insert((k, f));
+                    continue;
+                }
                 if best.as_ref().is_none_or(|b| est > b.1) {
                     let c = Choice {
                         pos: k,
@@ -161,7 +179,14 @@ impl Search<'_> {
                 best = Some((c, score));
             }
         }
-        best.map(|b| b.0)
+        best.map(|b| b.0).or_else(|| {
+            left_out.map(|(pos, frac)| Choice {
+                pos,
+                frac,
+                down: ChildEval::Unknown,
+                up: ChildEval::Unknown,
+            })
+        })
     }
 
     /// Estimated (down, up) gains of position `k` at fractional part `f`: pseudo-costs, or
