@@ -152,7 +152,9 @@ pub struct BnbSettings {
     /// Maximum rounds (LPs) of the root feasibility pump, run when the root heuristics
     /// found no point (0 disables it).
     pub pump_rounds: usize,
-    /// Strong-branching evaluations per node (0: pure pseudo-cost branching).
+    /// Strong-branching evaluations per node (0: pure pseudo-cost branching). On a
+    /// problem with an objective, the unreliable candidates past them are not branched
+    /// on (`src/milp/bnb/strong.rs`).
     pub strong_candidates: usize,
     /// Pseudo-cost observations per direction after which a variable is no longer
     /// strong-branched.
