@@ -120,6 +120,17 @@ impl PseudoCosts {
         self.estimate_with(i, f, ad, au)
     }
 
+    /// [`PseudoCosts::estimate`] of each `(position, fractional part)`, with the
+    /// averages over all positions computed once (they cost a pass over every position:
+    /// 3.3% of the instructions of narrow-passage-t20-l1 when computed per candidate).
+    pub fn estimates(&self, candidates: &[(usize, f64)]) -> Vec<(f64, f64)> {
+        let (ad, au) = self.averages();
+        candidates
+            .iter()
+            .map(|&(i, f)| self.estimate_with(i, f, ad, au))
+            .collect()
+    }
+
     fn estimate_with(&self, i: usize, f: f64, ad: f64, au: f64) -> (f64, f64) {
         let or_avg = |g: f64, avg: f64| if g.is_finite() { g } else { avg };
         let [d, u] = self.known(i);

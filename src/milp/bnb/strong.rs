@@ -110,12 +110,17 @@ impl Search<'_> {
         frac: &[(usize, f64)],
         x: &[f64],
     ) -> Option<Choice> {
+        let estimates: Vec<(f64, f64)> = if self.feasibility {
+            frac.iter()
+                .map(|&(k, _)| self.inferences.estimate(k))
+                .collect()
+        } else {
+            self.pc.estimates(frac)
+        };
         let mut ranked: Vec<(usize, f64, f64)> = frac
             .iter()
-            .map(|&(k, f)| {
-                let (d, u) = self.estimate(k, f);
-                (k, f, d.max(EPS) * u.max(EPS))
-            })
+            .zip(&estimates)
+            .map(|(&(k, f), &(d, u))| (k, f, d.max(EPS) * u.max(EPS)))
             .collect();
         ranked.sort_by(|a, b| cmp_f64(b.2, a.2).then(a.0.cmp(&b.0)));
         let mut best: Option<(Choice, f64)> = None;
