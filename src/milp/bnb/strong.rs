@@ -21,9 +21,8 @@
 //! big-M encodings (the agent kept still at no cost): on narrow-passage-t20-l1 most
 //! branchings at depth ≤ 12 took an unobserved candidate over four measured ones.
 //! Left out, the STL suite's Σ|u| instances took 0.81× the time (geometric mean over
-//! 44, docs/milp.md). On problems without objective the inference estimates are
-//! measured quantities too, and there the rule cost 1.07× (door-puzzle2-t25-feas 46
-//! → 16,952 nodes), so it does not apply.
+//! 44, docs/milp.md). On problems without objective, ranked by inferences, the rule
+//! cost 1.07× (door-puzzle2-t25-feas 46 → 16,952 nodes), so it does not apply there.
 //!
 //! On a problem without objective every gain is zero and every pseudo-cost says nothing.
 //! There the candidates are ranked by their inference history instead (the integer
