@@ -17,6 +17,15 @@ mod cmd_sweep;
 mod output;
 mod progress;
 
+/// mimalloc instead of the system allocator. A closed loop builds and drops a MILP, its
+/// presolved copy, its LU factors and its search tree at every step: under glibc's
+/// allocator, malloc and free took 8% of the cycles of `experiment paper` (perf), and with
+/// mimalloc the run took 0.95x the wall time (median of 7 interleaved pairs of `--runs 100`,
+/// 2026-12-25), with the same results bit for bit.
+#[cfg(not(target_arch = "wasm32"))]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use args::{Cli, Command};
 use clap::{CommandFactory, Parser};
 use std::process::ExitCode;
