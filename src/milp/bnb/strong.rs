@@ -109,13 +109,7 @@ impl Search<'_> {
         frac: &[(usize, f64)],
         x: &[f64],
     ) -> Option<Choice> {
-        let estimates: Vec<(f64, f64)> = if self.feasibility {
-            frac.iter()
-                .map(|&(k, _)| self.inferences.estimate(k))
-                .collect()
-        } else {
-            self.pc.estimates(frac)
-        };
+        let estimates = self.estimates(frac);
         let mut ranked: Vec<(usize, f64, f64)> = frac
             .iter()
             .zip(&estimates)
@@ -191,6 +185,18 @@ impl Search<'_> {
                 up: ChildEval::Unknown,
             })
         })
+    }
+
+    /// [`Search::estimate`] of every `(position, fractional part)`, with the pseudo-cost
+    /// averages computed once.
+    fn estimates(&self, frac: &[(usize, f64)]) -> Vec<(f64, f64)> {
+        if self.feasibility {
+            frac.iter()
+                .map(|&(k, _)| self.inferences.estimate(k))
+                .collect()
+        } else {
+            self.pc.estimates(frac)
+        }
     }
 
     /// Estimated (down, up) gains of position `k` at fractional part `f`: pseudo-costs, or
